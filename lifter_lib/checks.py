@@ -78,3 +78,36 @@ def ex1_longer_rod_stroke(L2, answer_m) -> CheckResult:
     k = Linkage(L2=L2)
     return close_to(answer_m, k.stroke, rel=1e-6, what=f"the stroke for L2 = {L2} m",
                     hint="Use Linkage(L2=...) or the folded/stretched positions again.")
+
+
+# ----- Instructor tools (issue 7) ----------------------------------------------------------------
+# tests/test_exercises.py runs every solution notebook, records each ``checks.ex...`` call (its
+# arguments and result) and then calls the check again with wrong answers, which it must reject.
+# By default a wrong answer is the last argument (the student's answer) perturbed by 10 % and a
+# non-numeric value. A check whose answer is not a number says how to make wrong answers:
+#
+#     @wrong_answers(lambda L2, answer: [(L2, answer + 0.01)])
+#     def exN_something(L2, answer): ...
+def wrong_answers(make):
+    """Decorator: ``make(*args)`` returns argument tuples that the check must reject.
+
+    ``args`` are the arguments of a call that the check accepted in the solution notebook.
+    """
+
+    def mark(fn):
+        fn.wrong_answers = make
+        return fn
+
+    return mark
+
+
+def exercise_checks() -> dict:
+    """Every check function of this module (names ``ex...``), by name, in source order."""
+    import inspect
+    import sys
+
+    mod = sys.modules[__name__]
+    found = [(inspect.getsourcelines(f)[1], n, f) for n, f in vars(mod).items()
+             if n.startswith("ex") and n != "exercise_checks" and inspect.isfunction(f)
+             and f.__module__ == __name__]
+    return {n: f for _, n, f in sorted(found, key=lambda t: t[0])}

@@ -33,6 +33,15 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_student_version(args) -> int:
+    from .student import build_student_versions
+
+    written = build_student_versions(args.src, args.out, force=args.force)
+    for path, stubs in written:
+        print(f"wrote {path} ({stubs} solution{'s' if stubs != 1 else ''} replaced by stubs)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m lifter_lib",
                 description="The lifter course: receding horizon control for lifting a ping-pong ball.")
@@ -41,6 +50,16 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="recompute every paper claim the course reproduces")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     r.set_defaults(func=_cmd_reproduce)
+
+    # ----- instructor: student versions (issue 7)
+    s = sub.add_parser("student-version",
+                       help="write student versions (solutions stubbed, outputs cleared) of notebooks")
+    s.add_argument("src", metavar="SRC", help="folder of solution notebooks, or one .ipynb file")
+    s.add_argument("out", metavar="OUT",
+                   help="folder to write into (not SRC or the repository's notebooks/ folder)")
+    s.add_argument("--force", action="store_true",
+                   help="reuse an existing OUT, replacing only the notebooks generated now")
+    s.set_defaults(func=_cmd_student_version)
 
     return p
 
