@@ -1,0 +1,89 @@
+"""Every exercise check accepts the solution and rejects a wrong answer.
+
+Each solution notebook runs once with every ``lifter_lib.checks.ex...`` function wrapped so that
+its calls are recorded (arguments and result). Then:
+
+* every check call in a solution notebook returned a truthy :class:`CheckResult`;
+* every check function in ``lifter_lib.checks`` is called by at least one solution notebook
+  (so a new chapter's checks are covered as soon as they exist);
+* each accepted call, repeated with wrong answers, is rejected with a hint. The wrong answers are
+  the check's own ``wrong_answers`` (see :func:`lifter_lib.checks.wrong_answers`) or, by default,
+  the last argument off by 10 % (and by +1 where it is 0) and a value that is not a number.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from instructor_support import record_args, repo_notebooks, run_recording_checks
+
+from lifter_lib import checks
+
+NOTEBOOKS = repo_notebooks()
+CHECKS = checks.exercise_checks()
+
+
+@pytest.fixture(scope="session")
+def records(tmp_path_factory):
+    """``{notebook name: [record, ...]}``, each solution notebook run lazily and at most once."""
+    cache: dict[str, list[dict]] = {}
+
+    def get(path):
+        if path.name not in cache:
+            cache[path.name] = run_recording_checks(path, tmp_path_factory.mktemp("run"))
+        return cache[path.name]
+
+    return get
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
+def test_solution_notebook_passes_its_checks(records, path):
+    recs = records(path)
+    bad = [r for r in recs if not (r["is_result"] and r["ok"])]
+    assert not bad, f"{path.name}: checks that did not accept the solution: {bad}"
+
+
+def _accepted_calls(records, name):
+    calls = []
+    for p in NOTEBOOKS:
+        for r in records(p):
+            if r["check"] == name and r["ok"]:
+                calls.append((p.name, r))
+    return calls
+
+
+def _default_wrong(args, kwargs):
+    """Wrong answers made from an accepted call: the last positional argument perturbed."""
+    if not args:
+        raise AssertionError("the check takes no positional answer; give it @wrong_answers(...)")
+    head, answer = args[:-1], args[-1]
+    try:
+        a = np.asarray(answer, dtype=float)
+    except (TypeError, ValueError):
+        raise AssertionError(f"answer {answer!r} is not numeric; give the check @wrong_answers(...)") from None
+    off = np.where(a == 0, a + 1.0, a * 1.1)
+    off = float(off) if off.ndim == 0 else off
+    return [(head + (off,), kwargs), (head + ("not a number",), kwargs)]
+
+
+@pytest.mark.parametrize("name", list(CHECKS))
+def test_check_accepts_a_solution_and_rejects_wrong_answers(records, name):
+    fn = CHECKS[name]
+    calls = _accepted_calls(records, name)
+    assert calls, f"checks.{name} is not called (and accepted) in any solution notebook"
+    tried = 0
+    for nb_name, rec in calls:
+        got = record_args(rec)
+        assert got is not None, f"{nb_name}: arguments of checks.{name} could not be recorded"
+        args, kwargs = got
+        assert fn(*args, **kwargs), f"{nb_name}: checks.{name} rejects the recorded solution"
+        make = getattr(fn, "wrong_answers", None)
+        wrongs = ([(tuple(w), {}) for w in make(*args, **kwargs)] if make
+                  else _default_wrong(tuple(args), kwargs))
+        for wargs, wkw in wrongs:
+            res = fn(*wargs, **wkw)
+            assert isinstance(res, checks.CheckResult), f"checks.{name} returned {res!r}"
+            assert not res, f"checks.{name} accepted a wrong answer {wargs!r}"
+            assert res.message.strip(), f"checks.{name} gave no message for a wrong answer"
+            tried += 1
+    assert tried >= 2
