@@ -1,0 +1,49 @@
+"""Slider move to redrawn figure, in a real browser, for every interactive view of the course.
+
+    python bench/browser.py [NOTEBOOK ...]
+
+Serves a temporary copy of notebooks/ (or the notebooks named) with JupyterLab on 127.0.0.1,
+opens each chapter in headless Chromium, runs all cells, moves the first slider of each
+interactive view and measures, inside the page, the time from the key press on the slider to the
+decoded new figure image. Screenshots go to a temporary folder (its path is in the output).
+The budget is 300 ms per view. The last line printed is one JSON object:
+{"views": [{"notebook", "cell", "slider", "from", "to", "changed", "latency_ms"}, ...],
+ "max_latency_ms", "budget_ms", "within_budget", "chapters": [...], "screenshots": [...]}.
+The driver is shared with tests/test_browser.py (tests/browser_support.py).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "tests"))
+
+from browser_support import missing_requirements, run_chapters, summary  # noqa: E402
+
+
+def main(argv: list[str]) -> int:
+    why = missing_requirements()
+    if why:
+        print(json.dumps({"error": why}))
+        return 2
+    paths = [Path(a) for a in argv] or sorted((REPO / "notebooks").glob("*.ipynb"))
+    if not paths:
+        print(json.dumps({"error": "no notebooks to run"}))
+        return 2
+    work = Path(tempfile.mkdtemp(prefix="lifter-browser-"))
+    results = run_chapters(paths, work)
+    out = summary(results)
+    for v in out["views"]:
+        print(f"{v['notebook']:40s} cell {v['cell']:3d}  {v['slider']:28s} "
+              f"{v['from']} -> {v['to']}  {v['latency_ms']} ms", file=sys.stderr)
+    print(json.dumps(out))
+    return 0 if all(v["changed"] for v in out["views"]) and not any(
+        c["errors"] for c in out["chapters"]) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

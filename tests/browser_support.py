@@ -1,0 +1,385 @@
+"""Drive the course's notebooks in JupyterLab with headless Chromium (Playwright for Python).
+
+Shared by tests/test_browser.py and bench/browser.py. Nothing in the repository is written:
+JupyterLab serves a temporary copy of the notebooks, with its settings, workspaces and runtime
+files in the same temporary folder.
+
+* The server listens on 127.0.0.1, on a free port, with a random token.
+* The browser is the system's Chromium (Debian package ``chromium``), launched through
+  Playwright's ``executable_path``; Playwright's own browser download is never used.
+* Settings switch off the news/update prompt, autosave and the notebook's windowing (so every
+  cell is in the page). A kernel-selection dialog, should one appear, is answered with the
+  notebook's own kernel; a news toast is declined.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from dataclasses import dataclass, field
+from pathlib import Path
+
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--no-first-run", "--disable-quic", "--disable-extensions",
+                 "--disable-default-apps", "--mute-audio"]
+
+#: user settings written for the test server (JupyterLab 4 plugin ids)
+LAB_SETTINGS = {
+    "@jupyterlab/apputils-extension/notification.jupyterlab-settings":
+        {"fetchNews": "false", "checkForUpdates": False},
+    "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
+    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
+}
+
+CELL_TIMEOUT_S = 300      # longest a single chapter may take to run all its cells
+REDRAW_TIMEOUT_S = 30     # longest a slider move may take to redraw its figure
+
+
+def chromium_path() -> str | None:
+    """The system Chromium, or None."""
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        p = shutil.which(name)
+        if p:
+            return p
+    return None
+
+
+def missing_requirements() -> str | None:
+    """Why the browser test cannot run here, or None when it can."""
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "Playwright for Python is not installed (pip install playwright)"
+    if chromium_path() is None:
+        return "no Chromium on PATH (apt-get install chromium)"
+    return None
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class LabServer:
+    """JupyterLab serving ``root`` on 127.0.0.1 with a random port and token (context manager)."""
+
+    def __init__(self, root: Path, work: Path):
+        self.root, self.work = Path(root), Path(work)
+        self.port = _free_port()
+        self.token = secrets.token_hex(16)
+        self.proc: subprocess.Popen | None = None
+        self.log_path = self.work / "jupyterlab.log"
+
+    @property
+    def base(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    def url(self, notebook: str) -> str:
+        return f"{self.base}/lab/tree/{notebook}?token={self.token}&reset"
+
+    def __enter__(self) -> LabServer:
+        settings = self.work / "lab-settings"
+        for rel, value in LAB_SETTINGS.items():
+            p = settings / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_text(json.dumps(value))
+        env = dict(os.environ)
+        env.update({
+            "JUPYTERLAB_SETTINGS_DIR": str(settings),
+            "JUPYTERLAB_WORKSPACES_DIR": str(self.work / "lab-workspaces"),
+            "JUPYTER_RUNTIME_DIR": str(self.work / "runtime"),
+            "JUPYTER_CONFIG_DIR": str(self.work / "config"),
+            "JUPYTER_DATA_DIR": str(self.work / "data"),
+            "IPYTHONDIR": str(self.work / "ipython"),
+        })
+        # The kernels must draw with the inline backend, as a student's do: the test plugin's
+        # MPLBACKEND=Agg would make plt.show() draw nothing in the browser.
+        env.pop("MPLBACKEND", None)
+        cmd = [sys.executable, "-m", "jupyterlab", "--no-browser",
+               "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={self.port}",
+               "--ServerApp.port_retries=0", f"--IdentityProvider.token={self.token}",
+               f"--ServerApp.root_dir={self.root}", "--ServerApp.allow_remote_access=False",
+               "--LabApp.news_url=None",
+               "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+               "--LabApp.expose_app_in_browser=True"]
+        if hasattr(os, "geteuid") and os.geteuid() == 0:
+            cmd.append("--allow-root")  # CI and containers run as root
+        self._log = open(self.log_path, "w")  # noqa: SIM115 - closed in __exit__
+        self.proc = subprocess.Popen(cmd, cwd=self.work, env=env, stdout=self._log,
+                                     stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"JupyterLab exited ({self.proc.returncode}): {self.log_tail()}")
+            try:
+                with urllib.request.urlopen(f"{self.base}/api/status?token={self.token}", timeout=2):
+                    return self
+            except OSError:
+                time.sleep(0.3)
+        self.__exit__(None, None, None)
+        raise RuntimeError(f"JupyterLab did not answer within 90 s: {self.log_tail()}")
+
+    def log_tail(self, n: int = 2000) -> str:
+        try:
+            return self.log_path.read_text()[-n:]
+        except OSError:
+            return ""
+
+    def __exit__(self, *exc):
+        if self.proc and self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self._log.close()
+
+
+# ----- in-page JavaScript (window.jupyterapp exists because of expose_app_in_browser) ------------
+_JS_STATE = """() => {
+  const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
+  if (!w || !w.content || !w.content.model || !w.sessionContext) return null;
+  const sc = w.sessionContext, kernel = sc.session && sc.session.kernel;
+  const cells = [];
+  const m = w.content.model.cells;
+  for (let i = 0; i < m.length; i++) {
+    const c = m.get(i);
+    if (c.type !== 'code') { cells.push(null); continue; }
+    const outs = [];
+    for (let j = 0; j < c.outputs.length; j++) outs.push(c.outputs.get(j).toJSON());
+    cells.push({count: c.executionCount, outputs: outs});
+  }
+  return {ready: sc.isReady, kernel: kernel ? kernel.name : null,
+          status: kernel ? kernel.status : null, dirty: w.context.model.dirty, cells};
+}"""
+
+# Arms a one-shot timer on slider ``idx`` of cell ``cell``: t0 at the keydown on the handle,
+# t1 when an image in that cell's output area has a new src and has been decoded.
+_JS_ARM = """([cell, idx]) => {
+  const cellEl = document.querySelectorAll('.jp-Notebook .jp-Cell')[cell];
+  const handle = cellEl.querySelectorAll('.widget-slider .noUi-handle, .widget-slider input[type=range]')[idx];
+  const out = cellEl.querySelector('.jp-Cell-outputArea') || cellEl;
+  const before = new Set(Array.from(out.querySelectorAll('img')).map(i => i.src));
+  const rec = window.__lifterTimer = {t0: null, t1: null, newSrc: null, before: before.size};
+  handle.addEventListener('keydown', () => { if (rec.t0 === null) rec.t0 = performance.now(); },
+                          {capture: true, once: true});
+  const check = () => {
+    if (rec.t1 !== null || rec.newSrc !== null) return;
+    for (const img of out.querySelectorAll('img')) {
+      if (img.src && !before.has(img.src)) {
+        rec.newSrc = img.src.length;
+        img.decode().catch(() => null).then(() => { rec.t1 = performance.now(); obs.disconnect(); });
+        return;
+      }
+    }
+  };
+  const obs = new MutationObserver(check);
+  obs.observe(out, {subtree: true, childList: true, attributes: true, attributeFilter: ['src']});
+  return before.size;
+}"""
+
+
+@dataclass
+class ViewResult:
+    notebook: str
+    cell: int
+    slider: str
+    value_before: str
+    value_after: str
+    changed: bool
+    latency_ms: float | None
+
+
+@dataclass
+class ChapterResult:
+    notebook: str
+    run_s: float
+    errors: list[str] = field(default_factory=list)
+    stderr: list[str] = field(default_factory=list)
+    views: list[ViewResult] = field(default_factory=list)
+    screenshots: list[str] = field(default_factory=list)
+    dialogs: list[str] = field(default_factory=list)
+
+
+class LabDriver:
+    """One headless Chromium on one :class:`LabServer`; open chapters one at a time."""
+
+    def __init__(self, server: LabServer, shots: Path):
+        self.server, self.shots = server, Path(shots)
+        self.shots.mkdir(parents=True, exist_ok=True)
+
+    def __enter__(self) -> LabDriver:
+        from playwright.sync_api import sync_playwright
+
+        self._pw = sync_playwright().start()
+        self.browser = self._pw.chromium.launch(executable_path=chromium_path(), headless=True,
+                                                args=CHROMIUM_ARGS)
+        self.context = self.browser.new_context(viewport={"width": 1400, "height": 1000})
+        return self
+
+    def __exit__(self, *exc):
+        try:
+            self.context.close()
+            self.browser.close()
+        finally:
+            self._pw.stop()
+
+    # -- dialogs ---------------------------------------------------------------------------
+    def _answer_dialogs(self, page, seen: list[str]) -> None:
+        """Accept a kernel-selection dialog (keeping the preselected python3) and decline news."""
+        dlg = page.locator(".jp-Dialog")
+        if dlg.count() and dlg.first.is_visible():
+            title = dlg.first.locator(".jp-Dialog-header").inner_text().strip()
+            seen.append(title)
+            if "kernel" in title.lower():
+                sel = dlg.first.locator("select")
+                if sel.count():
+                    options = sel.first.locator("option").all_inner_texts()
+                    pick = next((o for o in options if "Python 3" in o), None)
+                    if pick:
+                        sel.first.select_option(label=pick)
+            dlg.first.locator(".jp-Dialog-button.jp-mod-accept").first.click()
+        toast = page.locator(".jp-Notification-Toast:has-text('news')")
+        if toast.count():
+            seen.append("news toast: " + toast.first.inner_text().strip()[:80])
+            toast.first.locator("button:has-text('No')").first.click()
+
+    def _state(self, page):
+        return page.evaluate(_JS_STATE)
+
+    def _wait(self, page, pred, what: str, timeout_s: float, dialogs: list[str]):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self._answer_dialogs(page, dialogs)
+            st = self._state(page)
+            if st is not None and pred(st):
+                return st
+            page.wait_for_timeout(200)
+        raise TimeoutError(f"timed out after {timeout_s:.0f} s waiting for {what}; "
+                           f"last state: {json.dumps(self._state(page))[:500]}")
+
+    # -- one chapter -----------------------------------------------------------------------
+    def run_chapter(self, notebook: str) -> ChapterResult:
+        page = self.context.new_page()
+        res = ChapterResult(notebook, 0.0)
+        try:
+            page.goto(self.server.url(notebook), wait_until="domcontentloaded", timeout=60_000)
+            self._wait(page, lambda s: s["ready"] and s["status"] == "idle",
+                       "the kernel to be idle", 120, res.dialogs)
+            t0 = time.monotonic()
+            self._run_all(page)
+            st = self._wait(page, lambda s: s["status"] == "idle" and all(
+                c is None or c["count"] is not None for c in s["cells"]),
+                "every cell to finish", CELL_TIMEOUT_S, res.dialogs)
+            res.run_s = time.monotonic() - t0
+            for i, c in enumerate(st["cells"]):
+                for o in (c or {}).get("outputs", []):
+                    if o.get("output_type") == "error":
+                        res.errors.append(f"cell {i + 1}: {o.get('ename')}: {o.get('evalue')}")
+                    elif o.get("output_type") == "stream" and o.get("name") == "stderr":
+                        res.stderr.append(f"cell {i + 1}: {str(o.get('text'))[:200]}")
+            widget_cells = [i for i, c in enumerate(st["cells"]) if c and any(
+                "application/vnd.jupyter.widget-view+json" in o.get("data", {})
+                for o in c["outputs"])]
+            self._wait_widgets(page, widget_cells)
+            stem = Path(notebook).stem
+            shot = self.shots / f"{stem}.png"
+            page.screenshot(path=str(shot))
+            res.screenshots.append(str(shot))
+            for i in widget_cells:
+                v = self._move_first_slider(page, notebook, i)
+                if v is not None:
+                    res.views.append(v)
+                    vshot = self.shots / f"{stem}-cell{i + 1:02d}.png"
+                    page.locator(".jp-Notebook .jp-Cell").nth(i).screenshot(path=str(vshot))
+                    res.screenshots.append(str(vshot))
+        finally:
+            page.close()
+        return res
+
+    def _run_all(self, page) -> None:
+        """Run > Run All Cells, through the menu bar as a person would."""
+        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+
+    def _wait_widgets(self, page, cells: list[int]) -> None:
+        """Wait until each widget output has been rendered (slider views in the DOM)."""
+        deadline = time.monotonic() + 60
+        for i in cells:
+            cell = page.locator(".jp-Notebook .jp-Cell").nth(i)
+            while cell.locator(".jupyter-widgets").count() == 0:
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"widgets of cell {i + 1} never rendered")
+                page.wait_for_timeout(200)
+
+    def _move_first_slider(self, page, notebook: str, i: int) -> ViewResult | None:
+        cell = page.locator(".jp-Notebook .jp-Cell").nth(i)
+        sliders = cell.locator(".widget-slider")
+        if sliders.count() == 0:
+            return None
+        slider = sliders.first
+        slider.scroll_into_view_if_needed()
+        label = slider.locator(".widget-label").first.inner_text().strip() if slider.locator(
+            ".widget-label").count() else "?"
+        readout = slider.locator(".widget-readout").first
+        before = readout.inner_text().strip() if readout.count() else ""
+        handle = slider.locator(".noUi-handle").first
+        now, top = handle.get_attribute("aria-valuenow"), handle.get_attribute("aria-valuemax")
+        at_max = now is not None and top is not None and float(now) >= float(top)
+        page.evaluate(_JS_ARM, [i, 0])
+        handle.focus()
+        handle.press("ArrowLeft" if at_max else "ArrowRight")
+        t_end = time.monotonic() + REDRAW_TIMEOUT_S
+        rec = None
+        while time.monotonic() < t_end:
+            rec = page.evaluate("() => window.__lifterTimer")
+            if rec and rec["t1"] is not None:
+                break
+            page.wait_for_timeout(20)
+        after = readout.inner_text().strip() if readout.count() else ""
+        changed = bool(rec and rec["t1"] is not None)
+        latency = (rec["t1"] - rec["t0"]) if changed and rec["t0"] is not None else None
+        return ViewResult(notebook, i + 1, label, before, after, changed,
+                          None if latency is None else round(latency, 1))
+
+
+def copy_notebooks(paths, root: Path) -> list[str]:
+    """Copy the notebooks into the server's temporary root; return their names."""
+    root.mkdir(parents=True, exist_ok=True)
+    names = []
+    for p in paths:
+        shutil.copy(p, root / Path(p).name)
+        names.append(Path(p).name)
+    return names
+
+
+def run_chapters(paths, work: Path) -> list[ChapterResult]:
+    """Serve copies of ``paths`` and run each chapter in the browser; return the results."""
+    work = Path(work)
+    root = work / "root"
+    names = copy_notebooks(paths, root)
+    with LabServer(root, work) as server, LabDriver(server, work / "screenshots") as driver:
+        return [driver.run_chapter(n) for n in names]
+
+
+def summary(results: list[ChapterResult]) -> dict:
+    """The JSON object bench/browser.py prints."""
+    views = [{"notebook": v.notebook, "cell": v.cell, "slider": v.slider,
+              "from": v.value_before, "to": v.value_after, "changed": v.changed,
+              "latency_ms": v.latency_ms} for r in results for v in r.views]
+    lat = [v["latency_ms"] for v in views if v["latency_ms"] is not None]
+    return {"views": views, "max_latency_ms": max(lat) if lat else None,
+            "budget_ms": 300, "within_budget": bool(lat) and max(lat) < 300,
+            "chapters": [{"notebook": r.notebook, "run_all_s": round(r.run_s, 2),
+                          "errors": r.errors, "dialogs": r.dialogs} for r in results],
+            "screenshots": [s for r in results for s in r.screenshots]}

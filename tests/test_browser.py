@@ -1,0 +1,62 @@
+"""Every chapter in a real browser: JupyterLab + headless Chromium (run alone: pytest -m browser).
+
+For each notebook (and a small fixture chapter written at test time, so the driver itself is
+always exercised): open it, Run > Run All Cells, assert that no cell shows an error, take a
+screenshot, and in each interactive view move the first slider and assert that the figure was
+redrawn with a different image. The slider-to-figure latencies are recorded, not asserted (tests
+never assert wall-clock times); ``python bench/browser.py`` prints them against the 300 ms budget.
+
+Where Playwright or Chromium is missing the test skips and says why; under CI (CI=true) it fails
+instead, because CI must run it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+from browser_support import LabDriver, LabServer, copy_notebooks, missing_requirements, summary
+from instructor_support import FIXTURE_NAME, NOTEBOOKS, fixture_chapter, repo_notebooks
+
+pytestmark = pytest.mark.browser
+
+PATHS = repo_notebooks()
+NAMES = [p.name for p in PATHS] + [FIXTURE_NAME]
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    why = missing_requirements()
+    if why:
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(f"browser test cannot run in CI: {why}")
+        pytest.skip(f"browser test skipped: {why}")
+    work = tmp_path_factory.mktemp("browser")
+    root = work / "root"
+    copy_notebooks(PATHS, root)
+    fixture_chapter(root)
+    before = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
+    results = []
+    with LabServer(root, work) as server, LabDriver(server, work / "screenshots") as driver:
+        yield driver, results
+    (work / "browser-summary.json").write_text(json.dumps(summary(results), indent=2))
+    after = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
+    assert after == before, "the browser test wrote into the repository's notebooks/ folder"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
+    driver, results = lab
+    res = driver.run_chapter(name)
+    results.append(res)
+    assert not res.errors, f"{name}: cells show errors: {res.errors}"
+    assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
+    unchanged = [v for v in res.views if not v.changed]
+    assert not unchanged, f"{name}: moving a slider did not redraw the figure: {unchanged}"
+    if name == FIXTURE_NAME:
+        assert len(res.views) == 1, "the fixture chapter has exactly one slider view"
+        assert res.views[0].value_after != res.views[0].value_before
+    for v in res.views:
+        print(f"{name} cell {v.cell} slider {v.slider!r} {v.value_before} -> {v.value_after}: "
+              f"figure redrawn after {v.latency_ms} ms")
