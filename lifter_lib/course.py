@@ -36,3 +36,40 @@ def navigation(notebook: str) -> str:
     prev = f"← {link(i - 1)}" if i > 0 else "← (first chapter)"
     nxt = f"{link(i + 1)} →" if i + 1 < len(names) else "(last chapter) →"
     return f"{prev} | [Contents]({CHAPTERS[0][0]}) | {nxt}"
+
+
+def is_navigation_line(text: str) -> bool:
+    """True for a markdown cell that holds a navigation line (as :func:`navigation` writes it)."""
+    return "[Contents](" in text and text.count("|") == 2 and "\n" not in text.strip()
+
+
+def update_navigation(folder) -> list[str]:
+    """Rewrite the last cell of every chapter in ``folder`` to its generated navigation line.
+
+    Only a last cell that already is a navigation line is replaced; otherwise one is appended.
+    Returns the names of the notebooks that changed. (Maintainers run this after editing
+    :data:`CHAPTERS`; a test checks the result.)
+    """
+    from pathlib import Path
+
+    import nbformat
+
+    changed = []
+    for name, _, _ in CHAPTERS:
+        path = Path(folder) / name
+        if not path.exists():
+            continue
+        nb = nbformat.read(path, as_version=4)
+        line = navigation(name)
+        last = nb.cells[-1] if nb.cells else None
+        if last is not None and last.cell_type == "markdown" and is_navigation_line(last.source):
+            if last.source == line:
+                continue
+            last.source = line
+        else:
+            cell = nbformat.v4.new_markdown_cell(line)
+            cell["id"] = f"nav-{len(nb.cells):03d}"
+            nb.cells.append(cell)
+        nbformat.write(nb, path)
+        changed.append(name)
+    return changed

@@ -1,0 +1,35 @@
+"""The course map and the checks of Chapter 1."""
+
+import math
+
+import pytest
+
+from lifter_lib import checks, course
+from lifter_lib.kinematics import Linkage
+
+
+def test_navigation_links_neighbours():
+    names = [c[0] for c in course.CHAPTERS]
+    for i, name in enumerate(names):
+        nav = course.navigation(name)
+        assert "[Contents](00-start-here.ipynb)" in nav
+        if i > 0:
+            assert f"({names[i - 1]})" in nav.split("|")[0]
+        if i + 1 < len(names):
+            assert f"({names[i + 1]})" in nav.split("|")[2]
+    with pytest.raises(ValueError):
+        course.navigation("99-missing.ipynb")
+
+
+def test_chapter1_checks_accept_right_and_reject_wrong():
+    k = Linkage()
+    assert checks.ex1_stroke(k.y_max - k.y_min)
+    assert not checks.ex1_stroke(0.05)
+    assert not checks.ex1_stroke("a lot")
+    assert checks.ex1_rise_angle_deg(math.degrees(k.theta_top - k.theta_bottom))
+    assert not checks.ex1_rise_angle_deg(180.0)
+    k2 = Linkage(L2=0.3)
+    assert checks.ex1_longer_rod_stroke(0.3, k2.stroke)
+    assert not checks.ex1_longer_rod_stroke(0.3, k.stroke)
+    r = checks.ex1_stroke(0.05)
+    assert "Not yet" in repr(r) and "L2 ± L1" in repr(r)
