@@ -72,8 +72,9 @@ def _free_port() -> int:
 class LabServer:
     """JupyterLab serving ``root`` on 127.0.0.1 with a random port and token (context manager)."""
 
-    def __init__(self, root: Path, work: Path):
+    def __init__(self, root: Path, work: Path, config_dir: Path | None = None):
         self.root, self.work = Path(root), Path(work)
+        self.config_dir = Path(config_dir) if config_dir else self.work / "config"
         self.port = _free_port()
         self.token = secrets.token_hex(16)
         self.proc: subprocess.Popen | None = None
@@ -97,7 +98,7 @@ class LabServer:
             "JUPYTERLAB_SETTINGS_DIR": str(settings),
             "JUPYTERLAB_WORKSPACES_DIR": str(self.work / "lab-workspaces"),
             "JUPYTER_RUNTIME_DIR": str(self.work / "runtime"),
-            "JUPYTER_CONFIG_DIR": str(self.work / "config"),
+            "JUPYTER_CONFIG_DIR": str(self.config_dir),
             "JUPYTER_DATA_DIR": str(self.work / "data"),
             "IPYTHONDIR": str(self.work / "ipython"),
         })
