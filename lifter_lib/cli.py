@@ -38,7 +38,10 @@ def _cmd_student_version(args) -> int:
 
     written = build_student_versions(args.src, args.out, force=args.force)
     for path, stubs in written:
-        print(f"wrote {path} ({stubs} solution{'s' if stubs != 1 else ''} replaced by stubs)")
+        if path.suffix == ".ipynb":
+            print(f"wrote {path} ({stubs} solution{'s' if stubs != 1 else ''} replaced by stubs)")
+        else:
+            print(f"copied {path}")
     return 0
 
 

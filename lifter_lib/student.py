@@ -13,6 +13,8 @@ The rules (the nbgrader convention, see ``course-conventions.md``):
 * Unbalanced or nested markers, markers in a cell not tagged ``solution``, and a ``solution`` cell
   without markers are refused, naming the notebook and the cell, before anything is written.
 * Outputs, execution counts, per-cell execution metadata and the saved widget state are removed.
+* Local files that the markdown cells show or link to (``![..](figures/x.png)``, ``<img src=..>``)
+  are copied along, at the same relative path, so the student folder is complete.
 
 The work is done with :mod:`nbformat` only; nbgrader's ``ClearSolutions`` preprocessor does the
 same stubbing but would bring nbgrader (its database layer and Jupyter server extensions) into
@@ -23,6 +25,8 @@ from __future__ import annotations
 
 import copy
 import os
+import re
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -120,6 +124,26 @@ def student_notebook(nb, name: str = "notebook"):
     return nb, stubs
 
 
+_LINK = re.compile(r"""\]\(\s*<?([^)\s>]+)>?(?:\s+["'][^)]*)?\)|\bsrc\s*=\s*["']([^"']+)["']""")
+
+
+def referenced_files(nb, folder: Path) -> list[Path]:
+    """Local non-notebook files under ``folder`` that markdown cells of ``nb`` show or link to."""
+    folder = folder.resolve()
+    found = []
+    for cell in nb.cells:
+        if cell.cell_type != "markdown":
+            continue
+        for m in _LINK.finditer(cell.source):
+            target = (m.group(1) or m.group(2)).split("#", 1)[0].split("?", 1)[0]
+            if not target or ":" in target or target.startswith("/") or target.endswith(".ipynb"):
+                continue  # URLs, anchors, absolute paths and other chapters are not copied
+            p = (folder / target).resolve()
+            if p.is_file() and folder in p.parents and p not in found:
+                found.append(p)
+    return found
+
+
 def _notebooks_in(src: Path) -> list[Path]:
     if src.is_file():
         if src.suffix != ".ipynb":
@@ -168,6 +192,8 @@ def check_destination(src: Path, out: Path, force: bool) -> None:
 def build_student_versions(src, out, force: bool = False) -> list[tuple[Path, int]]:
     """Write the student version of every notebook in ``src`` into folder ``out``.
 
+    Files the notebooks' markdown shows or links to are copied along (see :func:`referenced_files`).
+
     Everything is read and stripped before the first file is written, so a bad notebook leaves
     ``out`` untouched. With ``force`` an existing ``out`` is reused: the generated notebooks
     replace files of the same name, and other files in ``out`` are left alone.
@@ -179,6 +205,7 @@ def build_student_versions(src, out, force: bool = False) -> list[tuple[Path, in
     paths = _notebooks_in(src)
     check_destination(src, out, force)
     made: list[StudentNotebook] = []
+    assets: list[Path] = []
     for p in paths:
         try:
             nb = nbformat.read(p, as_version=4)
@@ -187,14 +214,21 @@ def build_student_versions(src, out, force: bool = False) -> list[tuple[Path, in
         snb, stubs = student_notebook(nb, p.name)
         nbformat.validate(snb)
         made.append(StudentNotebook(p.name, snb, stubs))
+        assets += [a for a in referenced_files(nb, p.parent) if a not in assets]
     out.mkdir(exist_ok=True)
     written = []
     for m in made:
         target = out / m.name
         nbformat.write(m.notebook, target)
         written.append((target, m.stubs))
+    base = paths[0].parent.resolve()
+    for a in assets:
+        target = out / a.relative_to(base)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(a, target)
+        written.append((target, 0))
     return written
 
 
 __all__ = ["BEGIN", "END", "CODE_STUB", "TEXT_STUB", "SOLUTION_TAG", "build_student_versions",
-           "student_notebook", "has_markers", "check_destination", "repo_notebooks_dir"]
+           "student_notebook", "has_markers", "referenced_files", "check_destination", "repo_notebooks_dir"]

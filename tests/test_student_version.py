@@ -237,3 +237,19 @@ def test_cli_bad_notebook_writes_nothing(src, tmp_path, capsys):
 def test_cli_missing_source(tmp_path, capsys):
     assert main(["student-version", str(tmp_path / "nope"), str(tmp_path / "OUT")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_files_shown_by_markdown_are_copied_along(tmp_path):
+    src = tmp_path / "solutions"
+    (src / "figures").mkdir(parents=True)
+    (src / "figures" / "machine.png").write_bytes(b"\x89PNG fake")
+    (src / "notes.txt").write_text("not referenced")
+    md = nbformat.v4.new_markdown_cell(
+        "![the machine](figures/machine.png) see [next](01-next.ipynb), "
+        "[web](https://example.org/x.png) and <img src=\"figures/machine.png\" width=200>")
+    nbformat.write(_nb(md), src / "00-a.ipynb")
+    out = tmp_path / "OUT"
+    written = [p.relative_to(out).as_posix() for p, _ in build_student_versions(src, out)]
+    assert written == ["00-a.ipynb", "figures/machine.png"]
+    assert (out / "figures" / "machine.png").read_bytes() == b"\x89PNG fake"
+    assert not (out / "notes.txt").exists()
