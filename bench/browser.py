@@ -1,13 +1,15 @@
 """Slider move to redrawn figure, in a real browser, for every interactive view of the course.
 
-    python bench/browser.py [NOTEBOOK ...]
+    python bench/browser.py [--moves N] [NOTEBOOK ...]
 
 Serves a temporary copy of notebooks/ (or the notebooks named) with JupyterLab on 127.0.0.1,
 opens each chapter in headless Chromium, runs all cells, moves the first slider of each
 interactive view and measures, inside the page, the time from the key press on the slider to the
-decoded new figure image. Screenshots go to a temporary folder (its path is in the output).
+decoded new figure image. Each view's first slider is moved N times (default 5, alternating
+directions); a view's latency_ms is the slowest of its moves. Screenshots go to a temporary folder (its path is in the output).
 The budget is 300 ms per view. The last line printed is one JSON object:
-{"views": [{"notebook", "cell", "slider", "from", "to", "changed", "latency_ms"}, ...],
+{"views": [{"notebook", "cell", "slider", "from", "to", "changed", "latency_ms", "median_ms",
+            "moves_ms"}, ...],
  "max_latency_ms", "budget_ms", "within_budget", "chapters": [...], "screenshots": [...]}.
 The driver is shared with tests/test_browser.py (tests/browser_support.py).
 """
@@ -26,20 +28,27 @@ from browser_support import missing_requirements, run_chapters, summary  # noqa:
 
 
 def main(argv: list[str]) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--moves", type=int, default=5, help="slider moves per view (default 5)")
+    ap.add_argument("notebooks", nargs="*", type=Path)
+    args = ap.parse_args(argv)
     why = missing_requirements()
     if why:
         print(json.dumps({"error": why}))
         return 2
-    paths = [Path(a) for a in argv] or sorted((REPO / "notebooks").glob("*.ipynb"))
+    paths = args.notebooks or sorted((REPO / "notebooks").glob("*.ipynb"))
     if not paths:
         print(json.dumps({"error": "no notebooks to run"}))
         return 2
     work = Path(tempfile.mkdtemp(prefix="lifter-browser-"))
-    results = run_chapters(paths, work)
+    results = run_chapters(paths, work, moves=max(1, args.moves))
     out = summary(results)
     for v in out["views"]:
-        print(f"{v['notebook']:40s} cell {v['cell']:3d}  {v['slider']:28s} "
-              f"{v['from']} -> {v['to']}  {v['latency_ms']} ms", file=sys.stderr)
+        print(f"{v['notebook']:32s} cell {v['cell']:3d}  {v['slider']:24s} "
+              f"max {v['latency_ms']} ms, median {v['median_ms']} ms, moves {v['moves_ms']}",
+              file=sys.stderr)
     print(json.dumps(out))
     return 0 if all(v["changed"] for v in out["views"]) and not any(
         c["errors"] for c in out["chapters"]) else 1

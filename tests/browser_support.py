@@ -198,7 +198,8 @@ class ViewResult:
     value_before: str
     value_after: str
     changed: bool
-    latency_ms: float | None
+    latency_ms: float | None                      # the first move
+    latencies_ms: list[float] = field(default_factory=list)  # every move, when moves > 1
 
 
 @dataclass
@@ -215,8 +216,8 @@ class ChapterResult:
 class LabDriver:
     """One headless Chromium on one :class:`LabServer`; open chapters one at a time."""
 
-    def __init__(self, server: LabServer, shots: Path):
-        self.server, self.shots = server, Path(shots)
+    def __init__(self, server: LabServer, shots: Path, moves: int = 1):
+        self.server, self.shots, self.moves = server, Path(shots), moves
         self.shots.mkdir(parents=True, exist_ok=True)
 
     def __enter__(self) -> LabDriver:
@@ -298,7 +299,7 @@ class LabDriver:
             page.screenshot(path=str(shot))
             res.screenshots.append(str(shot))
             for i in widget_cells:
-                v = self._move_first_slider(page, notebook, i)
+                v = self._move_first_slider(page, notebook, i, self.moves)
                 if v is not None:
                     res.views.append(v)
                     vshot = self.shots / f"{stem}-cell{i + 1:02d}.png"
@@ -323,7 +324,7 @@ class LabDriver:
                     raise TimeoutError(f"widgets of cell {i + 1} never rendered")
                 page.wait_for_timeout(200)
 
-    def _move_first_slider(self, page, notebook: str, i: int) -> ViewResult | None:
+    def _move_first_slider(self, page, notebook: str, i: int, moves: int = 1) -> ViewResult | None:
         cell = page.locator(".jp-Notebook .jp-Cell").nth(i)
         sliders = cell.locator(".widget-slider")
         if sliders.count() == 0:
@@ -335,11 +336,39 @@ class LabDriver:
         readout = slider.locator(".widget-readout").first
         before = readout.inner_text().strip() if readout.count() else ""
         handle = slider.locator(".noUi-handle").first
-        now, top = handle.get_attribute("aria-valuenow"), handle.get_attribute("aria-valuemax")
-        at_max = now is not None and top is not None and float(now) >= float(top)
-        page.evaluate(_JS_ARM, [i, 0])
-        handle.focus()
-        handle.press("ArrowLeft" if at_max else "ArrowRight")
+        # noUiSlider rounds its aria values (0.025 shows as "0.0"), so they can only say "at the
+        # maximum" when min < max there; otherwise try ArrowRight and fall back to ArrowLeft.
+        lo, now, top = (handle.get_attribute(a) for a in
+                        ("aria-valuemin", "aria-valuenow", "aria-valuemax"))
+        at_max = None not in (lo, now, top) and float(lo) < float(top) and float(now) >= float(top)
+        keys = ["ArrowLeft", "ArrowRight"] if at_max else ["ArrowRight", "ArrowLeft"]
+        latencies: list[float] = []
+        changed = True
+        after = before
+        for move in range(moves):
+            value = readout.inner_text().strip() if readout.count() else ""
+            rec = self._press_and_time(page, i, handle, readout, value,
+                                       keys if move % 2 == 0 else keys[::-1])
+            after = readout.inner_text().strip() if readout.count() else ""
+            if rec is None or rec["t1"] is None or rec["t0"] is None:
+                changed = False
+                break
+            latencies.append(round(rec["t1"] - rec["t0"], 1))
+        return ViewResult(notebook, i + 1, label, before, after, changed,
+                          latencies[0] if latencies else None, latencies)
+
+    def _press_and_time(self, page, i, handle, readout, value, keys):
+        """Press the first key that moves the slider; return the in-page timer record."""
+        for key in keys:
+            page.evaluate(_JS_ARM, [i, 0])
+            handle.focus()
+            handle.press(key)
+            t_moved = time.monotonic() + 2
+            while time.monotonic() < t_moved and readout.count() and \
+                    readout.inner_text().strip() == value:
+                page.wait_for_timeout(20)
+            if not readout.count() or readout.inner_text().strip() != value:
+                break
         t_end = time.monotonic() + REDRAW_TIMEOUT_S
         rec = None
         while time.monotonic() < t_end:
@@ -347,11 +376,7 @@ class LabDriver:
             if rec and rec["t1"] is not None:
                 break
             page.wait_for_timeout(20)
-        after = readout.inner_text().strip() if readout.count() else ""
-        changed = bool(rec and rec["t1"] is not None)
-        latency = (rec["t1"] - rec["t0"]) if changed and rec["t0"] is not None else None
-        return ViewResult(notebook, i + 1, label, before, after, changed,
-                          None if latency is None else round(latency, 1))
+        return rec
 
 
 def copy_notebooks(paths, root: Path) -> list[str]:
@@ -364,20 +389,27 @@ def copy_notebooks(paths, root: Path) -> list[str]:
     return names
 
 
-def run_chapters(paths, work: Path) -> list[ChapterResult]:
-    """Serve copies of ``paths`` and run each chapter in the browser; return the results."""
+def run_chapters(paths, work: Path, moves: int = 1) -> list[ChapterResult]:
+    """Serve copies of ``paths`` and run each chapter in the browser; return the results.
+
+    ``moves``: how many times each view's first slider is moved (alternating directions).
+    """
     work = Path(work)
     root = work / "root"
     names = copy_notebooks(paths, root)
-    with LabServer(root, work) as server, LabDriver(server, work / "screenshots") as driver:
+    with LabServer(root, work) as server, LabDriver(server, work / "screenshots", moves) as driver:
         return [driver.run_chapter(n) for n in names]
 
 
 def summary(results: list[ChapterResult]) -> dict:
     """The JSON object bench/browser.py prints."""
+    import statistics
+
     views = [{"notebook": v.notebook, "cell": v.cell, "slider": v.slider,
               "from": v.value_before, "to": v.value_after, "changed": v.changed,
-              "latency_ms": v.latency_ms} for r in results for v in r.views]
+              "latency_ms": max(v.latencies_ms) if v.latencies_ms else None,
+              "median_ms": statistics.median(v.latencies_ms) if v.latencies_ms else None,
+              "moves_ms": v.latencies_ms} for r in results for v in r.views]
     lat = [v["latency_ms"] for v in views if v["latency_ms"] is not None]
     return {"views": views, "max_latency_ms": max(lat) if lat else None,
             "budget_ms": 300, "within_budget": bool(lat) and max(lat) < 300,
