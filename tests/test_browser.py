@@ -60,3 +60,19 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
     for v in res.views:
         print(f"{name} cell {v.cell} slider {v.slider!r} {v.value_before} -> {v.value_after}: "
               f"figure redrawn after {v.latency_ms} ms")
+
+
+def test_kernel_selection_dialog_is_answered(lab):
+    """A notebook whose kernelspec matches no installed kernel (by name or language) makes
+    JupyterLab ask which kernel to use; the driver answers Python 3 and the chapter runs."""
+    import nbformat
+
+    driver, _ = lab
+    nb = nbformat.read(fixture_chapter(driver.server.work), as_version=4)
+    nb.metadata["kernelspec"] = {"name": "no-such-kernel", "display_name": "No such kernel",
+                                 "language": "no-such-language"}
+    nb.metadata.pop("language_info", None)
+    nbformat.write(nb, driver.server.root / "98-unknown-kernel.ipynb")
+    res = driver.run_chapter("98-unknown-kernel.ipynb")
+    assert any("kernel" in d.lower() for d in res.dialogs), res.dialogs
+    assert not res.errors and res.views and all(v.changed for v in res.views)
