@@ -51,6 +51,7 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
     res = driver.run_chapter(name)
     results.append(res)
     assert not res.errors, f"{name}: cells show errors: {res.errors}"
+    assert res.dialogs == [], f"{name}: unexpected dialogs or news prompt: {res.dialogs}"
     assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
     unchanged = [v for v in res.views if not v.changed]
     assert not unchanged, f"{name}: moving a slider did not redraw the figure: {unchanged}"

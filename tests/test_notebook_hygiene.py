@@ -1,4 +1,8 @@
-"""Notebook hygiene: clean commits, the chapter order, headers, navigation lines, exercises."""
+"""Notebook hygiene beyond tests/test_notebooks.py: chapter order and names, the python3 kernelspec,
+no run metadata, navigation links that resolve, the header cell, and at least three exercises.
+
+(tests/test_notebooks.py already checks outputs, execution counts, widget state and that the last
+cell is exactly ``course.navigation(name)``.)"""
 
 from __future__ import annotations
 
@@ -33,26 +37,20 @@ def test_chapters_and_notebook_files_agree_in_order():
 
 
 @pytest.mark.parametrize("path", PATHS, ids=IDS)
-def test_committed_without_outputs_or_widget_state(path):
+def test_python3_kernelspec_and_no_run_metadata(path):
     nb = _read(path)
-    nbformat.validate(nb)
-    dirty = [i + 1 for i, c in enumerate(nb.cells)
-             if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
-    assert not dirty, f"{path.name}: cells with outputs or execution counts: {dirty}"
-    assert "widgets" not in nb.metadata, f"{path.name}: saved widget state in the metadata"
+    assert nb.metadata.get("kernelspec", {}).get("name") == "python3", (
+        f"{path.name}: kernelspec must be python3 (otherwise JupyterLab asks for a kernel)")
     run_md = [i + 1 for i, c in enumerate(nb.cells) if "execution" in c.metadata]
     assert not run_md, f"{path.name}: cells with execution timing metadata: {run_md}"
-    assert nb.metadata.get("kernelspec", {}).get("name") == "python3"
 
 
 @pytest.mark.parametrize("path", PATHS, ids=IDS)
-def test_last_cell_is_the_generated_navigation_line(path):
-    nb = _read(path)
-    last = nb.cells[-1]
-    assert last.cell_type == "markdown"
-    assert last.source.strip() == course.navigation(path.name), (
-        f"{path.name}: last cell should be exactly lifter_lib.course.navigation({path.name!r})")
-    for target in re.findall(r"\]\(([^)]+)\)", last.source):
+def test_navigation_links_resolve(path):
+    last = _read(path).cells[-1]
+    targets = re.findall(r"\]\(([^)]+)\)", last.source)
+    assert targets, f"{path.name}: the last cell has no navigation links"
+    for target in targets:
         assert (NOTEBOOKS / target).is_file(), f"{path.name}: navigation links to missing {target}"
 
 
