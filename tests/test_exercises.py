@@ -87,3 +87,21 @@ def test_check_accepts_a_solution_and_rejects_wrong_answers(records, name):
             assert res.message.strip(), f"checks.{name} gave no message for a wrong answer"
             tried += 1
     assert tried >= 2
+
+
+def test_default_wrong_answers_perturb_the_last_argument():
+    wrongs = _default_wrong((0.3, 0.05), {})
+    assert wrongs[0][0][0] == 0.3 and wrongs[0][0][1] == pytest.approx(0.055)
+    assert wrongs[1][0] == (0.3, "not a number")
+    assert _default_wrong((0.0,), {})[0][0] == (1.0,)
+    assert np.allclose(_default_wrong((np.array([1.0, 2.0]),), {})[0][0][0], [1.1, 2.2])
+    with pytest.raises(AssertionError, match="wrong_answers"):
+        _default_wrong(("a string answer",), {})
+
+
+def test_wrong_answers_decorator_attaches_its_maker():
+    @checks.wrong_answers(lambda n, answer: [(n, answer + 1)])
+    def ex0_demo(n, answer):
+        return checks.close_to(answer, n, what="n")
+
+    assert ex0_demo(3, 3) and not ex0_demo(*ex0_demo.wrong_answers(3, 3)[0])
