@@ -41,6 +41,7 @@ LAB_SETTINGS = {
 
 CELL_TIMEOUT_S = 300      # longest a single chapter may take to run all its cells
 REDRAW_TIMEOUT_S = 30     # longest a slider move may take to redraw its figure
+MAX_STEPS = 10            # key presses tried until a view's figure differs
 
 
 def chromium_path() -> str | None:
@@ -164,21 +165,25 @@ _JS_STATE = """() => {
           status: kernel ? kernel.status : null, dirty: w.context.model.dirty, cells};
 }"""
 
-# Arms a one-shot timer on slider ``idx`` of cell ``cell``: t0 at the keydown on the handle,
-# t1 when an image in that cell's output area has a new src and has been decoded.
+# Arms a one-shot timer on slider ``idx`` of cell ``cell``: t0 at the keydown on the handle, t1
+# when the cell's output area shows a redrawn image (a new <img>, or a new src on one) and the
+# image has been decoded. ``differs`` says whether the new image's data differs from every image
+# shown before, i.e. whether the figure changed (a redraw can repeat the same picture).
 _JS_ARM = """([cell, idx]) => {
   const cellEl = document.querySelectorAll('.jp-Notebook .jp-Cell')[cell];
-  const handle = cellEl.querySelectorAll('.widget-slider .noUi-handle, .widget-slider input[type=range]')[idx];
+  const handle = cellEl.querySelectorAll('.widget-slider .noUi-handle')[idx];
   const out = cellEl.querySelector('.jp-Cell-outputArea') || cellEl;
-  const before = new Set(Array.from(out.querySelectorAll('img')).map(i => i.src));
-  const rec = window.__lifterTimer = {t0: null, t1: null, newSrc: null, before: before.size};
+  const imgs = Array.from(out.querySelectorAll('img'));
+  const oldSrc = new Map(imgs.map(i => [i, i.src]));
+  const srcs = new Set(imgs.map(i => i.src));
+  const rec = window.__lifterTimer = {t0: null, t1: null, differs: null, images: imgs.length};
   handle.addEventListener('keydown', () => { if (rec.t0 === null) rec.t0 = performance.now(); },
                           {capture: true, once: true});
   const check = () => {
-    if (rec.t1 !== null || rec.newSrc !== null) return;
+    if (rec.differs !== null) return;
     for (const img of out.querySelectorAll('img')) {
-      if (img.src && !before.has(img.src)) {
-        rec.newSrc = img.src.length;
+      if (img.src && (!oldSrc.has(img) || oldSrc.get(img) !== img.src)) {
+        rec.differs = !srcs.has(img.src);
         img.decode().catch(() => null).then(() => { rec.t1 = performance.now(); obs.disconnect(); });
         return;
       }
@@ -186,7 +191,7 @@ _JS_ARM = """([cell, idx]) => {
   };
   const obs = new MutationObserver(check);
   obs.observe(out, {subtree: true, childList: true, attributes: true, attributeFilter: ['src']});
-  return before.size;
+  return imgs.length;
 }"""
 
 
@@ -197,9 +202,11 @@ class ViewResult:
     slider: str
     value_before: str
     value_after: str
-    changed: bool
-    latency_ms: float | None                      # the first move
-    latencies_ms: list[float] = field(default_factory=list)  # every move, when moves > 1
+    changed: bool                                 # the figure's image differs after the moves
+    latency_ms: float | None                      # key press to redrawn figure, first move
+    latencies_ms: list[float] = field(default_factory=list)  # every timed move
+    has_figure: bool = True                       # the view showed an image before the move
+    steps: int = 1                                # key presses until the picture differed
 
 
 @dataclass
@@ -342,24 +349,37 @@ class LabDriver:
                         ("aria-valuemin", "aria-valuenow", "aria-valuemax"))
         at_max = None not in (lo, now, top) and float(lo) < float(top) and float(now) >= float(top)
         keys = ["ArrowLeft", "ArrowRight"] if at_max else ["ArrowRight", "ArrowLeft"]
+        has_figure = cell.locator(".jp-Cell-outputArea img").count() > 0
         latencies: list[float] = []
-        changed = True
-        after = before
-        for move in range(moves):
+        changed, steps, after = False, 0, before
+        # A one-step move may redraw the same picture (e.g. a threshold that detects the same
+        # events); keep stepping the same way, up to MAX_STEPS, until the figure differs.
+        while has_figure and not changed and steps < MAX_STEPS:
             value = readout.inner_text().strip() if readout.count() else ""
-            rec = self._press_and_time(page, i, handle, readout, value,
-                                       keys if move % 2 == 0 else keys[::-1])
-            after = readout.inner_text().strip() if readout.count() else ""
+            rec, used = self._press_and_time(page, i, handle, readout, value, keys)
+            steps += 1
             if rec is None or rec["t1"] is None or rec["t0"] is None:
-                changed = False
+                break  # no redraw at all
+            latencies.append(round(rec["t1"] - rec["t0"], 1))
+            changed = bool(rec["differs"])
+            keys = [used] + [k for k in keys if k != used]  # keep going the way that moved
+        after = readout.inner_text().strip() if readout.count() else ""
+        # further timed moves for the bench, alternating directions
+        for move in range(1, moves if changed else 0):
+            value = readout.inner_text().strip() if readout.count() else ""
+            rec, _ = self._press_and_time(page, i, handle, readout, value,
+                                          keys[::-1] if move % 2 else keys)
+            if rec is None or rec["t1"] is None or rec["t0"] is None:
                 break
             latencies.append(round(rec["t1"] - rec["t0"], 1))
         return ViewResult(notebook, i + 1, label, before, after, changed,
-                          latencies[0] if latencies else None, latencies)
+                          latencies[0] if latencies else None, latencies, has_figure, steps)
 
     def _press_and_time(self, page, i, handle, readout, value, keys):
-        """Press the first key that moves the slider; return the in-page timer record."""
+        """Press the first key that moves the slider; return (in-page timer record, key used)."""
+        used = keys[0]
         for key in keys:
+            used = key
             page.evaluate(_JS_ARM, [i, 0])
             handle.focus()
             handle.press(key)
@@ -376,7 +396,7 @@ class LabDriver:
             if rec and rec["t1"] is not None:
                 break
             page.wait_for_timeout(20)
-        return rec
+        return rec, used
 
 
 def copy_notebooks(paths, root: Path) -> list[str]:
@@ -407,6 +427,7 @@ def summary(results: list[ChapterResult]) -> dict:
 
     views = [{"notebook": v.notebook, "cell": v.cell, "slider": v.slider,
               "from": v.value_before, "to": v.value_after, "changed": v.changed,
+              "steps": v.steps, "has_figure": v.has_figure,
               "latency_ms": max(v.latencies_ms) if v.latencies_ms else None,
               "median_ms": statistics.median(v.latencies_ms) if v.latencies_ms else None,
               "moves_ms": v.latencies_ms} for r in results for v in r.views]

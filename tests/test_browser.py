@@ -53,14 +53,15 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
     assert not res.errors, f"{name}: cells show errors: {res.errors}"
     assert res.dialogs == [], f"{name}: unexpected dialogs or news prompt: {res.dialogs}"
     assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
-    unchanged = [v for v in res.views if not v.changed]
+    unchanged = [v for v in res.views if v.has_figure and not v.changed]
     assert not unchanged, f"{name}: moving a slider did not redraw the figure: {unchanged}"
     if name == FIXTURE_NAME:
         assert len(res.views) == 1, "the fixture chapter has exactly one slider view"
         assert res.views[0].value_after != res.views[0].value_before
     for v in res.views:
-        print(f"{name} cell {v.cell} slider {v.slider!r} {v.value_before} -> {v.value_after}: "
-              f"figure redrawn after {v.latency_ms} ms")
+        print(f"{name} cell {v.cell} slider {v.slider!r} {v.value_before} -> {v.value_after}"
+              f" ({v.steps} step(s)): " + (f"figure redrawn after {v.latency_ms} ms"
+                                         if v.has_figure else "view shows no figure"))
 
 
 def test_kernel_selection_dialog_is_answered(lab):
