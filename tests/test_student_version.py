@@ -253,3 +253,10 @@ def test_files_shown_by_markdown_are_copied_along(tmp_path):
     assert written == ["00-a.ipynb", "figures/machine.png"]
     assert (out / "figures" / "machine.png").read_bytes() == b"\x89PNG fake"
     assert not (out / "notes.txt").exists()
+
+
+def test_cli_single_chapter(src, tmp_path, capsys):
+    out = tmp_path / "assignment"
+    assert main(["student-version", str(src / FIXTURE_NAME), str(out)]) == 0
+    assert [p.name for p in out.iterdir()] == [FIXTURE_NAME]
+    assert main(["student-version", str(tmp_path / "x.txt"), str(tmp_path / "o2")]) == 2
