@@ -13,7 +13,7 @@ import pytest
 from instructor_support import NOTEBOOKS, repo_notebooks
 
 from lifter_lib import course
-from lifter_lib.student import BEGIN, SOLUTION_TAG
+from lifter_lib.student import BEGIN, END, SOLUTION_TAG
 
 PATHS = repo_notebooks()
 IDS = [p.name for p in PATHS]
@@ -68,11 +68,22 @@ def test_first_cell_has_title_sections_and_objectives(path):
     assert len(items) >= 2, f"{path.name}: fewer than two learning objectives listed"
 
 
+EXERCISE = re.compile(r"^\s*(?:\*\*|#+\s*)Exercise\s+(\d+)\.(\d+)", re.M | re.I)
+
+
 @pytest.mark.parametrize("path", [p for p in PATHS if not p.name.startswith("00-")],
                          ids=[n for n in IDS if not n.startswith("00-")])
-def test_chapter_has_at_least_three_exercises(path):
+def test_chapter_has_at_least_three_exercises_and_checked_solutions(path):
     nb = _read(path)
+    md = [c.source for c in nb.cells if c.cell_type == "markdown"]
+    assert any(re.search(r"^#+ .*Exercises", t, re.M | re.I) for t in md), (
+        f"{path.name}: no Exercises heading")
+    numbers = [m.groups() for t in md for m in EXERCISE.finditer(t)]
+    assert len(set(numbers)) >= 3, f"{path.name}: {len(set(numbers))} exercises (**Exercise N.M**), need 3"
+    chapter = str(int(path.name[:2]))
+    assert all(n == chapter for n, _ in numbers), f"{path.name}: exercises numbered {numbers}"
     sols = [c for c in nb.cells if SOLUTION_TAG in c.metadata.get("tags", []) and BEGIN in c.source]
-    assert len(sols) >= 3, f"{path.name}: {len(sols)} solution cells, need at least 3 exercises"
-    assert any(re.search(r"^#+ .*Exercises", c.source, re.M | re.I)
-               for c in nb.cells if c.cell_type == "markdown"), f"{path.name}: no Exercises heading"
+    assert sols, f"{path.name}: no solution cell (tagged '{SOLUTION_TAG}', with {BEGIN})"
+    checked = [c for c in sols if c.cell_type == "code"
+               and re.search(r"\bchecks\.ex\w+\(", c.source.split(END)[-1])]
+    assert checked, f"{path.name}: no solution cell ends with a checks.ex...() call after {END}"
