@@ -310,11 +310,26 @@ class LabDriver:
                 if v is not None:
                     res.views.append(v)
                     vshot = self.shots / f"{stem}-cell{i + 1:02d}.png"
-                    page.locator(".jp-Notebook .jp-Cell").nth(i).screenshot(path=str(vshot))
+                    self._cell_screenshot(page, i, vshot)
                     res.screenshots.append(str(vshot))
         finally:
             page.close()
         return res
+
+    def _cell_screenshot(self, page, i: int, path: Path) -> None:
+        """Screenshot one cell whole: a cell taller than the window gets a taller window."""
+        cell = page.locator(".jp-Notebook .jp-Cell").nth(i)
+        size = page.viewport_size
+        box = cell.bounding_box()
+        if box and box["height"] > size["height"] - 200:
+            page.set_viewport_size({"width": size["width"],
+                                    "height": min(6000, int(box["height"]) + 300)})
+            page.wait_for_timeout(300)
+        try:
+            cell.scroll_into_view_if_needed()
+            cell.screenshot(path=str(path))
+        finally:
+            page.set_viewport_size(size)
 
     def _run_all(self, page) -> None:
         """Run > Run All Cells, through the menu bar as a person would."""
