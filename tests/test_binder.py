@@ -88,9 +88,9 @@ def test_postbuild_is_an_executable_bash_script():
 
 
 def test_repo2docker_reads_the_configuration(tmp_path):
-    try:
-        import repo2docker  # noqa: F401
-    except ImportError:
+    import importlib.util
+
+    if importlib.util.find_spec("repo2docker") is None:
         if os.environ.get("CI", "").lower() == "true":
             pytest.fail("jupyter-repo2docker is not installed (it is in environment.txt)")
         pytest.skip("jupyter-repo2docker is not installed (pip install jupyter-repo2docker)")
