@@ -1,0 +1,227 @@
+"""The ball: its flight between hits and the impact law (Section 4, Eqs. 11-16).
+
+Heights are measured on the course's scale: from the plate's lowest point (``Y = y - y_min`` of
+:mod:`lifter_lib.kinematics`), upward positive; speeds upward positive, so a falling ball has a
+negative speed (``paper-notes.md`` item 8).
+
+Flight.  Between two hits only gravity acts (the paper's model) or, optionally, gravity and
+quadratic air drag ``-k v|v|`` with ``k = rho C_d A / (2 m)`` (terminal speed ``v_t = sqrt(g/k)``).
+Both have closed forms (used by the simulator to locate hits exactly):
+
+* no drag:        h = h0 + v0 t - g t^2/2,                    v = v0 - g t
+* drag, rising:   v = v_t tan(phi0 - g t/v_t),  h = h0 + (v_t^2/g) ln(cos(phi0 - g t/v_t)/cos phi0)
+* drag, falling:  v = -v_t tanh(psi0 + g t/v_t), h = h0 - (v_t^2/g) ln(cosh(psi0 + g t/v_t)/cosh psi0)
+
+with ``phi0 = atan(v0/v_t)`` and ``psi0 = atanh(-v0/v_t)``; a rising ball switches to the falling
+form at its apex.
+
+Impact.  Momentum balance with restitution ``e`` (Eq. 12), with both masses, and its limit for a
+plate far heavier than the ball, ``m/M -> 0`` (Eq. 13; the paper's "M << m" is a misprint for
+M >> m, ``paper-notes.md`` item 4)::
+
+    V_ba = ((1 + e) M V_Lf + (m - M e) V_bf) / (m + M)       (Eq. 12)
+    V_ba = (1 + e) V_Lf - e V_bf                              (Eq. 13)
+
+The restitution of the real system and that of the controller's model are separate numbers
+(Section 5: real 0.63, nominal 0.65): the simulator takes one, :mod:`lifter_lib.controller1` the
+other.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import LifterError, require, require_finite, require_positive
+
+G = 9.81  #: gravity used throughout the course [m/s^2]
+
+
+@dataclass(frozen=True)
+class Ball:
+    """A ping-pong ball (ITTF 40 mm ball by default).
+
+    mass     : [kg] (2.7 g)
+    diameter : [m] (40 mm)
+    cd       : drag coefficient of a sphere (0.47)
+    rho      : air density [kg/m^3]
+    drag     : include quadratic air drag in the flight (the paper's model has none: False)
+    g        : gravity [m/s^2]
+    """
+
+    mass: float = 0.0027
+    diameter: float = 0.040
+    cd: float = 0.47
+    rho: float = 1.2
+    drag: bool = False
+    g: float = G
+
+    def __post_init__(self):
+        for name in ("mass", "diameter", "cd", "rho", "g"):
+            object.__setattr__(self, name, require_positive(f"Ball.{name}", getattr(self, name)))
+        require(isinstance(self.drag, (bool, np.bool_)), f"Ball.drag must be True or False, got {self.drag!r}")
+        object.__setattr__(self, "drag", bool(self.drag))
+
+    @property
+    def k(self) -> float:
+        """Drag per unit mass and speed squared, rho C_d A / (2 m) [1/m] (0 when drag is off)."""
+        if not self.drag:
+            return 0.0
+        area = math.pi * self.diameter**2 / 4.0
+        return self.rho * self.cd * area / (2.0 * self.mass)
+
+    @property
+    def terminal_speed(self) -> float:
+        """sqrt(g/k) [m/s]; infinite without drag."""
+        return math.inf if not self.drag else math.sqrt(self.g / self.k)
+
+    # ----- flight ---------------------------------------------------------------------------
+    def state(self, h0: float, v0: float, t: float) -> tuple[float, float]:
+        """Height and speed a time ``t >= 0`` after leaving height ``h0`` with speed ``v0``.
+
+        Plain floats (the simulator calls this inside its root-finding); see :meth:`flight` for
+        arrays.
+        """
+        g = self.g
+        if not self.drag:
+            return h0 + t * (v0 - 0.5 * g * t), v0 - g * t
+        vt = self.terminal_speed
+        c = vt * vt / g
+        if v0 > 0.0:
+            phi0 = math.atan(v0 / vt)
+            t_up = vt * phi0 / g
+            if t <= t_up:
+                p = phi0 - g * t / vt
+                return h0 + c * math.log(math.cos(p) / math.cos(phi0)), vt * math.tan(p)
+            h0 = h0 + 0.5 * c * math.log1p((v0 / vt) ** 2)  # the apex
+            t -= t_up
+            v0 = 0.0
+        w0 = -v0
+        if w0 < vt:
+            psi0 = math.atanh(w0 / vt)
+            x = psi0 + g * t / vt
+            return h0 - c * (_log_cosh(x) - _log_cosh(psi0)), -vt * math.tanh(x)
+        if w0 == vt:
+            return h0 - vt * t, -vt
+        psi0 = math.atanh(vt / w0)  # coth form: w = vt coth(psi0 + g t / vt)
+        x = psi0 + g * t / vt
+        return h0 - c * (_log_sinh(x) - _log_sinh(psi0)), -vt / math.tanh(x)
+
+    def flight(self, h0, v0, t):
+        """Vectorised :meth:`state`: arrays ``(height, speed)`` for times ``t`` (broadcasts)."""
+        h0, v0, t = np.broadcast_arrays(np.asarray(h0, float), np.asarray(v0, float), np.asarray(t, float))
+        if np.any(t < 0) or not (np.all(np.isfinite(t)) and np.all(np.isfinite(h0)) and np.all(np.isfinite(v0))):
+            raise LifterError("ball flight: times must be finite and >= 0, start state finite")
+        if not self.drag:
+            return h0 + t * (v0 - 0.5 * self.g * t), v0 - self.g * t
+        f = np.vectorize(self.state, otypes=[float, float])
+        return f(h0, v0, t)
+
+    def apex(self, h0, v0):
+        """Highest point of the flight from (h0, v0): ``h0 + v0^2/(2g)`` without drag (Eq. 14
+        read backwards), ``h0 + ln(1 + v0^2/v_t^2) v_t^2/(2g)`` with drag; ``h0`` if v0 <= 0."""
+        h0 = np.asarray(h0, float)
+        v = np.maximum(np.asarray(v0, float), 0.0)
+        if not self.drag:
+            out = h0 + v * v / (2.0 * self.g)
+        else:
+            vt = self.terminal_speed
+            out = h0 + 0.5 * vt * vt / self.g * np.log1p((v / vt) ** 2)
+        return float(out) if out.ndim == 0 else out
+
+    def time_to_apex(self, v0) -> float:
+        """Time from launch at speed v0 > 0 to the apex [s] (0 if v0 <= 0)."""
+        v0 = max(float(v0), 0.0)
+        if not self.drag:
+            return v0 / self.g
+        vt = self.terminal_speed
+        return vt * math.atan(v0 / vt) / self.g
+
+
+def _log_cosh(x: float) -> float:
+    x = abs(x)
+    return x + math.log1p(math.exp(-2.0 * x)) - math.log(2.0)
+
+
+def _log_sinh(x: float) -> float:
+    return x + math.log1p(-math.exp(-2.0 * x)) - math.log(2.0)
+
+
+# ----- impact (Eqs. 12-13) ----------------------------------------------------------------------
+def impact(v_plate, v_ball, e, mass_ratio=0.0):
+    """Ball speed just after a hit, Eq. 12 with ``mass_ratio = m/M`` (ball over plate mass).
+
+    ``v_plate`` (V_Lf) and ``v_ball`` (V_bf) are the speeds just before the hit, upward positive.
+    ``mass_ratio = 0`` is the heavy-plate limit, Eq. 13: ``(1 + e) V_Lf - e V_bf``.
+    Dividing Eq. 12 by M gives ((1 + e) V_Lf + (m/M - e) V_bf) / (m/M + 1). Broadcasts.
+    """
+    e = np.asarray(e, float)
+    r = np.asarray(mass_ratio, float)
+    if np.any((e < 0) | (e > 1)) or not np.all(np.isfinite(e)):
+        raise LifterError(f"restitution e must be in [0, 1], got {e}")
+    if np.any(r < 0) or not np.all(np.isfinite(r)):
+        raise LifterError(f"mass ratio m/M must be >= 0, got {r}")
+    out = ((1.0 + e) * np.asarray(v_plate, float) + (r - e) * np.asarray(v_ball, float)) / (1.0 + r)
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def impact_plate_after(v_plate, v_ball, e, mass_ratio=0.0):
+    """The plate's speed just after the hit for a free plate of mass M (Eq. 12's partner).
+
+    Momentum: M V_L' = M V_Lf + m (V_bf - V_ba). The course's simulator does not apply it (the
+    drive holds the plate on the crank's path), but it closes the momentum check of Eq. 12.
+    """
+    vba = impact(v_plate, v_ball, e, mass_ratio)
+    return np.asarray(v_plate, float) + np.asarray(mass_ratio, float) * (np.asarray(v_ball, float) - vba)
+
+
+def impact_heavy_plate(v_plate, v_ball, e):
+    """Eq. 13 written out: ``(1 + e) V_Lf - e V_bf`` (the m/M -> 0 limit of Eq. 12)."""
+    return (1.0 + np.asarray(e, float)) * np.asarray(v_plate, float) - np.asarray(e, float) * np.asarray(v_ball, float)
+
+
+# ----- the flight relations Controller 1 uses (Eqs. 11, 14, 16) -------------------------------
+def flight_time(v_launch, y_from, y_to, g=G):
+    """Eq. 11: time for a drag-free ball launched upward at ``v_launch`` from height ``y_from`` to
+    come down to ``y_to`` (the later root of y_from + v t - g t^2/2 = y_to).
+
+    Raises :class:`LifterError` when the ball never reaches ``y_to``.
+    """
+    v = require_finite("launch speed", v_launch)
+    disc = v * v - 2.0 * g * (float(y_to) - float(y_from))
+    if disc < 0:
+        raise LifterError(
+            f"a ball launched at {v:.4g} m/s from {float(y_from):.4g} m never reaches {float(y_to):.4g} m")
+    return (v + math.sqrt(disc)) / g
+
+
+def launch_speed(H, y_hit, g=G):
+    """Eq. 14: launch speed from ``y_hit`` for a drag-free apex at ``H``: sqrt(2 g (H - y_hit))."""
+    H = require_finite("Hr", H)
+    d = H - float(y_hit)
+    if d < 0:
+        raise LifterError(f"desired height Hr = {H:.4g} m is below the hit height {float(y_hit):.4g} m")
+    return math.sqrt(2.0 * g * d)
+
+
+def desired_interval(H, y_hit, g=G):
+    """Eq. 16: the interval between hits for a bounce with apex H from and back to ``y_hit``:
+    T_des = 2 sqrt(2 g (H - y_hit)) / g."""
+    return 2.0 * launch_speed(H, y_hit, g) / g
+
+
+def flight_from_interval(T, y_from, y_to, g=G) -> tuple[float, float]:
+    """The drag-free flight between two measured hits, without knowing e.
+
+    From ``y_to = y_from + v_out T - g T^2 / 2``: ``v_out = (y_to - y_from + g T^2/2) / T`` and the
+    incoming speed at the second hit ``v_in = v_out - g T`` (negative). Returns (v_out, v_in).
+    """
+    T = require_positive("measured interval", T)
+    v_out = (float(y_to) - float(y_from) + 0.5 * g * T * T) / T
+    return v_out, v_out - g * T
+
+
+__all__ = ["Ball", "G", "impact", "impact_heavy_plate", "impact_plate_after", "flight_time",
+           "launch_speed", "desired_interval", "flight_from_interval"]
