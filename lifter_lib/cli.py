@@ -33,6 +33,55 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+# ----- Chapters 5-6: the lifting simulator ----------------------------------------------------
+def _cmd_simulate(args) -> int:
+    import math
+
+    from .simulator import PRESETS, phase_peak_errors, preset, simulate
+
+    if args.preset not in PRESETS:
+        raise LifterError(f"unknown preset {args.preset!r}; choose one of {', '.join(PRESETS)}")
+    over = {}
+    if args.duration is not None:
+        if not (math.isfinite(args.duration) and 0 < args.duration <= 600):
+            raise LifterError(f"--duration must be in (0, 600] s, got {args.duration:g}")
+        over["duration"] = args.duration
+    if args.hr is not None:
+        if not math.isfinite(args.hr):
+            raise LifterError(f"--hr must be a finite height in metres, got {args.hr}")
+        over["hr"] = ((0.0, args.hr),)
+    if args.plot:
+        check_output_path(args.plot, args.force)
+    result = simulate(preset(args.preset, **over))
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .plots.lifting import plot_run
+
+        fig = plot_run(result)
+        fig.savefig(args.plot, dpi=120)
+    if args.json:
+        d = result.as_dict()
+        d["preset"] = args.preset
+        if result.setup.controller == "controller1":
+            d["phases"] = [{"Hr": h, "mean_apex_last_2s": m if m == m else None, "peak_error": e if e == e else None}
+                           for h, m, e in phase_peak_errors(result)]
+        print(json.dumps(d))
+    else:
+        c = result.collisions
+        print(f"preset {args.preset}: {result.status}"
+              + (f" at {result.lost_time:.3f} s ({result.lost_reason})" if result.status == "lost" else "")
+              + f", {len(c)} hits in {result.setup.duration:g} s")
+        print(f"{'time [s]':>9} {'hit [mm]':>9} {'apex [m]':>9}")
+        for t, y, a in zip(c.time, c.hit_height, c.apex, strict=True):
+            print(f"{t:9.4f} {y * 1e3:9.2f} {a:9.4f}")
+        if result.setup.controller == "controller1":
+            for h, m, e in phase_peak_errors(result):
+                print(f"Hr {h:g} m: mean apex over the phase's last 2 s {m:.4f} m, error {e * 1e3:+.1f} mm")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m lifter_lib",
                 description="The lifter course: receding horizon control for lifting a ping-pong ball.")
@@ -41,6 +90,16 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="recompute every paper claim the course reproduces")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     r.set_defaults(func=_cmd_reproduce)
+
+    # ----- Chapters 5-6
+    sim = sub.add_parser("simulate", help="simulate lifting the ball (presets fig9, fig10, fig11, open-loop)")
+    sim.add_argument("--preset", required=True, help="fig9, fig10, fig11 or open-loop")
+    sim.add_argument("--duration", type=float, help="simulated time [s] (preset's default otherwise)")
+    sim.add_argument("--hr", type=float, help="a constant desired height Hr [m] instead of Section 5's 0.25/0.4 m")
+    sim.add_argument("--json", action="store_true", help="print one JSON object")
+    sim.add_argument("--plot", metavar="OUT.png", help="save a figure of the run")
+    sim.add_argument("--force", action="store_true", help="overwrite the --plot file")
+    sim.set_defaults(func=_cmd_simulate)
 
     return p
 

@@ -12,6 +12,10 @@ import os
 CHAPTERS: list[tuple[str, str, str]] = [
     ("00-start-here.ipynb", "Start here", "the whole paper"),
     ("01-the-lifting-machine.ipynb", "The lifting machine", "Section 2.1, Eq. 1"),
+    ("05-ball-and-plate.ipynb", "Ball and plate: bouncing and open control",
+     "Sections 2.2 and 4, Eqs. 11-16, Figs. 3-4"),
+    ("06-controller-1-and-lifting.ipynb", "Controller 1 and lifting the ball",
+     "Sections 4-5, Eqs. 10-21, Figs. 9-11"),
 ]
 
 

@@ -47,9 +47,82 @@ def _chapter1() -> list[Claim]:
     ]
 
 
+# ----- Chapters 5-6: the lifting simulations ----------------------------------------------------
+def _chapter5() -> list[Claim]:
+    import numpy as np
+
+    from .simulator import preset, simulate
+
+    r = simulate(preset("open-loop"))
+    last = r.collisions.apex[-10:]
+    spread = float(np.max(last) - np.min(last))
+    return [
+        Claim(
+            "fig4_open_loop_peak_spread_m",
+            "peak height remains fairly constant (Fig. 4)",
+            round(spread, 9),
+            r.status == "lifting" and len(last) == 10 and spread < 1e-3,
+            f"preset open-loop (crank at {r.setup.crank_speed:g} rad/s, drop from {r.setup.release_height:g} m): "
+            f"max - min of the last 10 peak heights ({float(np.mean(last)):.4f} m on average); rule: under 1 mm",
+            "05",
+        ),
+    ]
+
+
+def _chapter6() -> list[Claim]:
+    from .simulator import phase_peak_errors, preset, simulate
+
+    claims: list[Claim] = []
+    errs: dict[str, list[float]] = {}
+    statement = {"fig9": "short of Hr", "fig10": "closer to Hr, still short", "fig11": "reaches Hr"}
+    for name in ("fig9", "fig10", "fig11"):
+        r = simulate(preset(name))
+        phases = phase_peak_errors(r)
+        errs[name] = [e for _, _, e in phases]
+        for (hr, mean, err), tag in zip(phases, ("025", "04"), strict=True):
+            tol = 0.01 * hr
+            if name == "fig9":
+                holds = err > tol
+                rule = "holds if the error exceeds 1 % of Hr"
+            elif name == "fig10":
+                holds = tol < err < errs["fig9"][len(errs[name]) - 1]
+                rule = "holds if the error exceeds 1 % of Hr but is smaller than fig9's"
+            else:
+                holds = abs(err) <= tol
+                rule = "holds if the error is within 1 % of Hr"
+            note = (f"Hr - mean apex over the last 2 s of the Hr = {hr:g} m phase (mean {mean:.4f} m); {rule}; "
+                    f"status {r.status}")
+            if name == "fig11" and not holds:
+                c1 = r.setup.c1
+                dY = c1.linkage.dheight(c1.linkage.theta_from_displacement(c1.Ypref))
+                gi_t = c1.Ki * dY * (1 + r.setup.e_real) * 2 / c1.g
+                gi_y = c1.Kiy * dY
+                note += (f"; NOT reached within the phase: with the gains read as crank-reference corrections "
+                         f"the integral actions gain only {gi_t:.3f} (time, Ki dY/dth (1+e) 2/g) and "
+                         f"{gi_y:.3f} (height, Kiy dY/dth) per bounce, so the last millimetres take tens of "
+                         f"bounces (see fig11_steady_peak_error_m and Chapter 6)")
+            claims.append(Claim(f"{name}_peak_error_{tag}_m", statement[name], round(err, 6), holds, note, "06"))
+    order = all(errs["fig9"][i] > errs["fig10"][i] > abs(errs["fig11"][i]) for i in range(2))
+    claims.append(Claim(
+        "lifting_error_order_9_10_11", "Fig. 9 worst, Fig. 10 closer, Fig. 11 at Hr",
+        [round(errs[n][i], 4) for i in range(2) for n in ("fig9", "fig10", "fig11")], order,
+        "peak errors [m] (fig9, fig10, fig11 at Hr 0.25 m, then at 0.4 m); rule: the error shrinks from 9 to 10 "
+        "to 11 in both phases", "06"))
+    r = simulate(preset("fig11", duration=60.0, hr=((0.0, 0.25),)))
+    (hr, mean, err), = phase_peak_errors(r)
+    claims.append(Claim(
+        "fig11_steady_peak_error_m", "the ball is lifted at Hr despite the error in e", round(err, 6),
+        r.status == "lifting" and abs(err) < 2e-3,
+        f"preset fig11 for 60 s at a constant Hr = 0.25 m: Hr - mean apex over the last 2 s "
+        f"({mean:.4f} m); rule: within 2 mm", "06"))
+    return claims
+
+
 #: Providers in chapter order. Each returns a list of :class:`Claim`.
 PROVIDERS: list[Callable[[], list[Claim]]] = [
     _chapter1,
+    _chapter5,
+    _chapter6,
 ]
 
 
