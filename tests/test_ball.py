@@ -8,8 +8,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from lifter_lib.ball import (G, Ball, desired_interval, flight_from_interval, flight_time, impact,
-                             impact_heavy_plate, impact_plate_after, launch_speed)
+from lifter_lib.ball import (
+    Ball,
+    G,
+    desired_interval,
+    flight_from_interval,
+    flight_time,
+    impact,
+    impact_heavy_plate,
+    impact_plate_after,
+    launch_speed,
+)
 from lifter_lib.errors import LifterError
 
 

@@ -6,8 +6,14 @@ from dataclasses import replace
 import pytest
 
 from lifter_lib.ball import G
-from lifter_lib.controller1 import (Controller1Params, Controller1State, Measurement,
-                                    choose_revolution, feedforward_speed, next_targets)
+from lifter_lib.controller1 import (
+    Controller1Params,
+    Controller1State,
+    Measurement,
+    choose_revolution,
+    feedforward_speed,
+    next_targets,
+)
 from lifter_lib.errors import LifterError
 from lifter_lib.kinematics import TWO_PI, Linkage
 

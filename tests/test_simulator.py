@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from lifter_lib.ball import G, Ball
+from lifter_lib.ball import Ball, G
 from lifter_lib.cli import main
 from lifter_lib.errors import LifterError
 from lifter_lib.kinematics import Linkage
