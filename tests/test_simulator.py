@@ -176,3 +176,20 @@ def test_cli_bad_options(capsys, argv, words):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert words in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_grazing_touch_inside_one_sample_is_found():
+    # The plate reaches its top 1 ms after the release and then falls away faster than g
+    # (25 rad/s), so the gap is positive at both ends of the first sample and dips below 0 inside.
+    w, t1, delta = 25.0, 1e-3, 5e-6
+    th0 = LK.theta_top - w * t1
+    h0 = LK.stroke + delta
+    gap = lambda t: h0 - G * t * t / 2 - LK.displacement(th0 + w * t)  # noqa: E731
+    assert gap(0.0) > 0 and gap(0.005) > 0
+    grid = np.linspace(0, 0.005, 50001)
+    vals = np.array([gap(t) for t in grid])
+    assert vals.min() < 0
+    i = int(np.argmax(vals <= 0))
+    t_ref = brentq(gap, grid[i - 1], grid[i], xtol=1e-15)
+    r = simulate(preset("open-loop", crank_speed=w, theta0=th0, release_height=h0, duration=0.05))
+    assert r.collisions.time[0] == pytest.approx(t_ref, abs=1e-9)
