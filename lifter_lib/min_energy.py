@@ -31,7 +31,7 @@ from .errors import LifterError
 
 def _check(y0, v0, yT, vT, T, a):
     arrs = [np.asarray(v, dtype=float) for v in (y0, v0, yT, vT, T, a)]
-    for name, v in zip(("y0", "v0", "yT", "vT", "T", "a"), arrs):
+    for name, v in zip(("y0", "v0", "yT", "vT", "T", "a"), arrs, strict=True):
         if not np.all(np.isfinite(v)):
             raise LifterError(f"minimum-energy plan: {name} must be finite, got {v}")
     if np.any(arrs[4] <= 0):
