@@ -78,3 +78,56 @@ def ex1_longer_rod_stroke(L2, answer_m) -> CheckResult:
     k = Linkage(L2=L2)
     return close_to(answer_m, k.stroke, rel=1e-6, what=f"the stroke for L2 = {L2} m",
                     hint="Use Linkage(L2=...) or the folded/stretched positions again.")
+
+
+# ----- Chapter 2 ---------------------------------------------------------------------------------
+def ex2_energy(answer) -> CheckResult:
+    """Exercise 2.1: the input energy of Eq. 5 for Fig. 7's plan (rest -> (4 pi, 5.3 pi) in 0.5 s, a = 1)."""
+    from .min_energy import MinEnergyPlan
+    from .rhc import FIG7
+
+    plan = MinEnergyPlan(*FIG7.x0, FIG7.yT, FIG7.vT, FIG7.T, FIG7.a)
+    return close_to(answer, plan.energy, rel=1e-6, what="the energy [V^2 s]",
+                    hint="Integrate u(t)^2 = a^2 (C1 t + C2)^2 from 0 to T (pi = 3.14 as in the preset).")
+
+
+def ex2_input_ratio(answer) -> CheckResult:
+    """Exercise 2.2: u(t) with a = 2 divided by u(t) with a = 1, for the same boundary values."""
+    from .min_energy import MinEnergyPlan
+
+    r = MinEnergyPlan(0.0, 0.0, 1.0, 0.0, 1.0, a=2.0).input(0.3) / MinEnergyPlan(0.0, 0.0, 1.0, 0.0, 1.0, a=1.0).input(0.3)
+    return close_to(answer, r, rel=1e-9, what="the ratio u(a=2)/u(a=1)",
+                    hint="The angle y'' = a u is fixed by the boundary values; what must u do when a doubles?")
+
+
+# ----- Chapter 3 ---------------------------------------------------------------------------------
+def ex3_last_gain(N, answer) -> CheckResult:
+    """Exercise 3.1: change of the last plan's input slope du/dt [V/s] per 1 rad/s of measured speed
+    error at the last update of Fig. 7 with division number N (a = 1, T = 0.5 s)."""
+    from .min_energy import coefficients
+    from .rhc import FIG7
+
+    tau = FIG7.T / N
+    a = FIG7.a
+    C1a, _ = coefficients(0.0, 1.0, 0.0, 0.0, tau, a)
+    C1b, _ = coefficients(0.0, 0.0, 0.0, 0.0, tau, a)
+    expected = -a * (float(C1a) - float(C1b))
+    return close_to(answer, expected, rel=1e-6, what=f"d(du/dt)/dv0 for N = {N} [V/s per rad/s]",
+                    hint="Differentiate C1 of Eq. 6 by v0 with T replaced by the last interval tau = T/N, "
+                         "then remember u = -a (C1 t + C2).")
+
+
+def ex3_largest_N(answer) -> CheckResult:
+    """Exercise 3.2: the largest division number the library accepts for Fig. 6 (T = 0.5 s, ts = 5 ms)."""
+    from .errors import LifterError
+    from .rhc import FIG6
+
+    best = None
+    for N in range(1, 2 * int(round(FIG6.T / FIG6.ts)) + 2):
+        try:
+            FIG6.with_(N=N)
+        except LifterError:
+            continue
+        best = N
+    return close_to(answer, best, rel=0, abs_=0.5, what="the largest N",
+                    hint="The rule of Section 3.1 is dh = T/N > ts (strictly).")

@@ -12,6 +12,11 @@ import os
 CHAPTERS: list[tuple[str, str, str]] = [
     ("00-start-here.ipynb", "Start here", "the whole paper"),
     ("01-the-lifting-machine.ipynb", "The lifting machine", "Section 2.1, Eq. 1"),
+    # ----- Chapters 2-3 (Controller 2)
+    ("02-minimum-energy-control.ipynb", "Minimum-energy control with a fixed terminal state",
+     "Section 3.1, Eqs. 2-8"),
+    ("03-receding-horizon.ipynb", "The shrinking-horizon receding horizon control",
+     "Sections 3.1-3.3, Eq. 9 (both), Figs. 5-7"),
 ]
 
 

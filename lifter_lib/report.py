@@ -47,9 +47,68 @@ def _chapter1() -> list[Claim]:
     ]
 
 
+# ----- Chapter 3: Section 3.3, Figs. 6-7 (Controller 2) -------------------------------------------
+def _chapter3() -> list[Claim]:
+    from .rhc import FIG6, FIG7
+
+    hold = "mid"  # the unbiased hold (Chapter 3); "start" is shown there as a sensitivity
+    ol6, rh6 = FIG6.open_loop(hold), FIG6.shrinking(hold=hold)
+    r4, r10 = FIG7.shrinking(N=4, hold=hold), FIG7.shrinking(N=10, hold=hold)
+    s4, s10 = FIG7.shrinking(N=4, hold="start"), FIG7.shrinking(N=10, hold="start")
+    v6, v7 = FIG6.vT, FIG7.vT
+    e_ol, e_rh = ol6.final_speed_error, rh6.final_speed_error
+    e4, e10 = r4.final_speed_error, r10.final_speed_error
+    ratio = r10.last_interval_slope / r4.last_interval_slope
+    setting = (f"pi = {FIG6.pi:g} as printed, alpha = {FIG6.alpha:g}, ts = {FIG6.ts * 1e3:g} ms, "
+               f"a = {FIG6.a:g}, hold = {hold!r}")
+    pct = lambda e, v: f"{100 * e / v:+.2f} % of the target {v:.3f} rad/s"  # noqa: E731
+    return [
+        Claim("fig6_final_speed_error_classical",
+              "the classical optimal control deviates from the final speed",
+              round(e_ol, 4),
+              abs(e_ol) >= 3 * abs(e_rh),
+              f"{pct(e_ol, v6)}; rule: at least 3 x the RH error ({abs(e_ol / e_rh):.1f} x); {setting}",
+              "03"),
+        Claim("fig6_final_speed_error_rh",
+              "the RH control (N = 10, dh = 50 ms) reaches the final speed",
+              round(e_rh, 4),
+              abs(e_rh) <= 0.06 * abs(v6) and abs(e_rh) <= abs(e_ol) / 3,
+              f"{pct(e_rh, v6)}; rule: within 6 % of the target and at most 1/3 of the classical error",
+              "03"),
+        Claim("fig7_final_speed_error_n4",
+              "N = 4 and N = 10 end with only slightly different final errors",
+              round(e4, 4),
+              abs(e4) <= 0.06 * abs(v7),
+              f"{pct(e4, v7)}; rule: within 6 % of the target. Close to the line: with the biased "
+              f"'start' hold it is {s4.final_speed_error:+.3f} rad/s ({100 * s4.final_speed_error / v7:+.1f} %) "
+              "because that bias happens to offset the drag alpha; pi vs 3.14 scales every error by "
+              "pi/3.14 and leaves the percentage unchanged",
+              "03"),
+        Claim("fig7_final_speed_error_n10",
+              "N = 4 and N = 10 end with only slightly different final errors",
+              round(e10, 4),
+              abs(e10) <= 0.06 * abs(v7),
+              f"{pct(e10, v7)}; rule: within 6 % of the target ('start' hold: "
+              f"{s10.final_speed_error:+.3f} rad/s); the N = 4 / N = 10 difference is "
+              f"{100 * abs(e4 - e10) / v7:.1f} % of the target",
+              "03"),
+        Claim("fig7_last_interval_input_slope_ratio",
+              "the input's slope in the last interval is very great when N = 10",
+              round(ratio, 3),
+              ratio > 1.0,
+              f"least-squares slope of the held input over the last update interval, N = 10 over N = 4 "
+              f"({r10.last_interval_slope:.0f} vs {r4.last_interval_slope:.0f} V/s; the single open-loop "
+              f"plan's slope is {FIG7.open_loop(hold).last_interval_slope:.0f} V/s); rule: ratio > 1 "
+              "(the paper gives no number, only that N = 10 is much steeper); the correction gains grow "
+              "like 1/tau^2 but act on a smaller error",
+              "03"),
+    ]
+
+
 #: Providers in chapter order. Each returns a list of :class:`Claim`.
 PROVIDERS: list[Callable[[], list[Claim]]] = [
     _chapter1,
+    _chapter3,
 ]
 
 
