@@ -139,6 +139,9 @@ class Motor:
         u_sequence = np.asarray(u_sequence, dtype=float)
         if not np.all(np.isfinite(u_sequence)):
             raise LifterError("input sequence contains NaN or infinity")
+        x0 = np.asarray(x0, dtype=float)
+        require(x0.shape == (2,) and bool(np.all(np.isfinite(x0))),
+                f"x0 must be two finite numbers (angle, speed), got {x0}")
         Ad, Bd = self.discrete
         out = np.empty((len(u_sequence) + 1, 2))
         out[0] = x0

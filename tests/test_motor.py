@@ -99,3 +99,5 @@ def test_bad_parameters(kw, word):
 def test_bad_input_sequence():
     with pytest.raises(LifterError, match="NaN"):
         Motor().simulate([0, 0], [1.0, float("nan")])
+    with pytest.raises(LifterError, match="x0"):
+        Motor().simulate([0, 0, 0], [1.0])

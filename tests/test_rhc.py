@@ -69,6 +69,18 @@ def test_per_sample_controller_equals_batch():
     np.testing.assert_allclose(c.replans, batch.replans, atol=1e-12)
 
 
+def test_per_sample_controller_equals_batch_when_dh_is_not_whole_samples():
+    plant = Motor(alpha=0.3, ts=0.01)
+    batch = rhc.shrinking_horizon(plant, (0, 0), 12.0, 16.0, 0.5, N=4)
+    c = rhc.ShrinkingHorizon(N=4, a_model=1.0, ts=0.01)
+    c.start(0.0, (0, 0), 12.0, 16.0, 0.5)
+    x, us = np.zeros(2), []
+    for k in range(50):
+        us.append(c.input(k * 0.01, x))
+        x = plant.step(x, us[-1])
+    np.testing.assert_allclose(us, batch.u, rtol=1e-12)
+
+
 def test_fig6_fig7_shapes_of_the_claims():
     ol, rh = rhc.FIG6.open_loop(), rhc.FIG6.shrinking()
     assert abs(ol.final_speed_error) > 3 * abs(rh.final_speed_error)
