@@ -27,10 +27,6 @@ def test_exact_step_matches_fine_ode_integration(alpha):
     x0 = np.array([0.7, -3.0])
     xs = m.simulate(x0, u)
 
-    def rhs(t, x):
-        k = min(int(t / m.ts), len(u) - 1)
-        return [x[1], -alpha * x[1] + m.a * u[k]]
-
     t_eval = np.arange(len(u) + 1) * m.ts
     # integrate sample by sample so the piecewise-constant input has no kink inside a step
     ref = [x0]
@@ -39,7 +35,6 @@ def test_exact_step_matches_fine_ode_integration(alpha):
                         ref[-1], rtol=1e-11, atol=1e-12)
         ref.append(sol.y[:, -1])
     np.testing.assert_allclose(xs, np.array(ref), rtol=1e-8, atol=1e-9)
-    assert rhs(0.0, x0)[0] == x0[1]
 
 
 def test_euler_would_be_wrong():
