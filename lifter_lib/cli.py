@@ -33,6 +33,70 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+# ----- Chapter 4: analyze ---------------------------------------------------------------------
+def _format_analysis(a) -> str:
+    imp, r = a.impacts, a.restitution
+    lines = [f"{a.recording.name}: {a.recording.sample_rate} Hz, channel {a.recording.channel} of "
+             f"{a.recording.n_channels}, {a.recording.duration:.3f} s, {len(imp)} impacts",
+             "",
+             "  #    time [s]   interval [s]   ratio   amplitude   confidence",
+             "  --   --------   ------------   -----   ---------   ----------"]
+    T = imp.intervals
+    for i, (t, amp, c) in enumerate(zip(imp.times, imp.amplitudes, imp.confidence)):
+        iv = f"{T[i - 1]:12.5f}" if i > 0 else " " * 12
+        ra = f"{T[i - 1] / T[i - 2]:5.3f}" if i > 1 else " " * 5
+        lines.append(f"  {i:<3d}{t:10.5f}   {iv}   {ra}   {amp:9.4f}   {c:10.2f}")
+    lines.append("")
+    if r is None:
+        lines.append(f"restitution: not estimated ({a.message})")
+        return "\n".join(lines)
+    if r.n_used < len(imp):
+        lines.append(f"impacts {r.n_used} and later are not used: the interval ratio leaves "
+                     f"0.2 .. 1.02 there (missed or doubled bounces in the final chatter)")
+    lines += [
+        f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
+        f"regression of log T on k over the first {r.n_used} impacts)",
+        f"with air drag (C_d = {r.ball.drag_coefficient:g}): e = {r.drag_corrected:.4f} "
+        f"(95 % {r.drag_ci95[0]:.4f} .. {r.drag_ci95[1]:.4f}); ignoring drag shifts e by {r.drag_bias:+.4f}",
+        "apex heights g T^2/8 [m]: " + ", ".join(f"{h:.4f}" for h in r.heights_m),
+        f"drop height: {r.drop_height_m:.4f} m (no drag), {r.drag_drop_height_m:.4f} m (with drag)",
+    ]
+    return "\n".join(lines)
+
+
+def _cmd_analyze(args) -> int:
+    from .acoustics import analyze
+
+    channel = args.channel
+    if channel is not None and channel < 0:
+        raise LifterError(f"--channel must be >= 0, got {channel}")
+    if args.plot:
+        check_output_path(args.plot, args.force)
+    try:
+        a = analyze(args.file, channel=channel)
+    except LifterError:
+        raise
+    except Exception as exc:  # whatever the file holds, the user sees one line, never a traceback
+        if os.environ.get("LIFTER_DEBUG"):
+            raise
+        raise LifterError(f"{args.file}: could not analyse it ({type(exc).__name__}: {exc})".split("\n")[0]) from None
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .plots.acoustics import plot_analysis
+
+        fig = plot_analysis(a)
+        fig.savefig(args.plot, dpi=110)
+    if args.json:
+        print(json.dumps(a.as_dict(), indent=1))
+    else:
+        print(_format_analysis(a))
+        if args.plot:
+            print(f"plot written to {args.plot}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m lifter_lib",
                 description="The lifter course: receding horizon control for lifting a ping-pong ball.")
@@ -41,6 +105,15 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="recompute every paper claim the course reproduces")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     r.set_defaults(func=_cmd_reproduce)
+
+    a = sub.add_parser("analyze", help="impacts, restitution e and heights from a recording (Chapter 4)")
+    a.add_argument("file", help="WAV, FLAC, OGG (or MP3) recording of a bouncing ball")
+    a.add_argument("--channel", type=int, default=None, metavar="N",
+                   help="channel to analyse (0 = first; default: the one with the impacts)")
+    a.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    a.add_argument("--plot", metavar="OUT.png", help="also draw the signal, impacts and intervals")
+    a.add_argument("--force", action="store_true", help="overwrite OUT.png if it exists")
+    a.set_defaults(func=_cmd_analyze)
 
     return p
 

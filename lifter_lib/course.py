@@ -12,6 +12,7 @@ import os
 CHAPTERS: list[tuple[str, str, str]] = [
     ("00-start-here.ipynb", "Start here", "the whole paper"),
     ("01-the-lifting-machine.ipynb", "The lifting machine", "Section 2.1, Eq. 1"),
+    ("04-listening-to-the-ball.ipynb", "Listening to the ball", "Section 2.1, Fig. 2 (e = 0.65)"),
 ]
 
 

@@ -47,9 +47,37 @@ def _chapter1() -> list[Claim]:
     ]
 
 
+def _chapter4() -> list[Claim]:
+    from pathlib import Path
+
+    from .acoustics import analyze
+
+    wav = Path(__file__).resolve().parents[1] / "data" / "drop_test.wav"
+    if not wav.exists():
+        return [Claim("e_drop_test", 0.65, None, False,
+                      "data/drop_test.wav not found (run python data/make_recordings.py)", "04")]
+    a = analyze(wav)
+    r = a.restitution
+    ok = abs(r.estimate - 0.65) <= 0.01 and abs(r.drag_corrected - 0.65) <= 0.01
+    return [
+        Claim(
+            "e_drop_test",
+            0.65,
+            round(r.estimate, 4),
+            ok,
+            f"SYNTHESIZED drop test (rendered with e = 0.65, 0.30 m drop, air drag): regression of "
+            f"log T on k over {r.n_used} impacts, 95 % [{r.ci95[0]:.4f}, {r.ci95[1]:.4f}]; "
+            f"drag-corrected {r.drag_corrected:.4f}. This checks the measurement chain, not the "
+            f"paper's plate; rule: both within 0.01 of 0.65",
+            "04",
+        ),
+    ]
+
+
 #: Providers in chapter order. Each returns a list of :class:`Claim`.
 PROVIDERS: list[Callable[[], list[Claim]]] = [
     _chapter1,
+    _chapter4,
 ]
 
 

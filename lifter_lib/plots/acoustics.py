@@ -1,0 +1,102 @@
+"""Plots for Chapter 4 (listening to the ball): signal with impacts, one impact close up,
+intervals and e, heights. Each takes an optional ``ax`` and returns it (or the figure)."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..acoustics import G
+
+
+def _ax(ax, figsize=(9, 3)):
+    if ax is None:
+        _, ax = plt.subplots(figsize=figsize, layout="constrained")
+    return ax
+
+
+def plot_signal(rec, impacts=None, truth=None, ax=None, title=None):
+    """The microphone signal (like Fig. 2) with detected onsets (and true impacts) marked."""
+    ax = _ax(ax)
+    t = rec.times
+    step = max(1, rec.samples.size // 200_000)
+    ax.plot(t[::step], rec.samples[::step], lw=0.4, color="0.3")
+    if truth is not None:
+        for i, tt in enumerate(np.asarray(truth)):
+            ax.axvline(tt, color="tab:green", lw=1.5, alpha=0.35, label="true impact" if i == 0 else None)
+    if impacts is not None and len(impacts):
+        for i, tt in enumerate(impacts.times):
+            ax.axvline(tt, color="tab:red", lw=0.8, ls="--", label=f"detected ({impacts.method})" if i == 0 else None)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("microphone [full scale]")
+    ax.set_title(title or f"{rec.name}: {rec.sample_rate} Hz, channel {rec.channel}")
+    if (impacts is not None and len(impacts)) or truth is not None:
+        ax.legend(loc="upper right", fontsize=8)
+    return ax
+
+
+def plot_zoom(rec, onset, impacts=None, truth=None, before=0.002, after=0.006, ax=None):
+    """One impact close up, in milliseconds around ``onset``, with its samples."""
+    ax = _ax(ax, (6, 3))
+    sr = rec.sample_rate
+    i0, i1 = max(0, int((onset - before) * sr)), min(rec.samples.size, int((onset + after) * sr))
+    tt = (np.arange(i0, i1) / sr - onset) * 1000
+    ax.plot(tt, rec.samples[i0:i1], ".-", lw=0.6, ms=2, color="0.3", label="samples")
+    if truth is not None:
+        near = [x for x in np.asarray(truth) if abs(x - onset) < after]
+        for k, x in enumerate(near):
+            ax.axvline((x - onset) * 1000, color="tab:green", lw=2, alpha=0.5, label="true onset" if k == 0 else None)
+    if impacts is not None:
+        near = [x for x in impacts.times if -before < x - onset < after]
+        for k, x in enumerate(near):
+            ax.axvline((x - onset) * 1000, color="tab:red", ls="--", label="detected onset" if k == 0 else None)
+    ax.set_xlabel(f"time after {onset:.5f} s [ms]")
+    ax.set_ylabel("microphone [full scale]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_intervals(res, ax=None, label="intervals"):
+    """log T(k) against k with the fitted line; its slope is log e."""
+    ax = _ax(ax, (5, 3.2))
+    k = np.arange(res.intervals.size)
+    ax.semilogy(k, res.intervals, "o", label=label)
+    T0 = res.intervals[0] if res.intervals.size else 1.0
+    fit_T0 = np.exp(np.mean(np.log(res.intervals) - k * np.log(res.estimate)))
+    ax.semilogy(k, fit_T0 * res.estimate**k, "-", lw=1,
+                label=f"fit: e = {res.estimate:.4f} [{res.ci95[0]:.4f}, {res.ci95[1]:.4f}]")
+    del T0
+    ax.set_xlabel("bounce k")
+    ax.set_ylabel("interval T(k) [s]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_heights(res, ax=None):
+    """Apex height per bounce: g T^2/8 without drag and the drag-corrected height."""
+    ax = _ax(ax, (5, 3.2))
+    k = np.arange(res.heights_m.size)
+    ax.bar(k - 0.2, res.heights_m * 100, width=0.4, label="g T²/8 (no drag)")
+    ax.bar(k + 0.2, res.drag_heights_m * 100, width=0.4, label=f"with drag (C_d = {res.ball.drag_coefficient:g})")
+    ax.set_xlabel("bounce k")
+    ax.set_ylabel("apex height [cm]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_analysis(a):
+    """The CLI's and the upload widget's figure: signal, intervals and heights."""
+    fig = plt.figure(figsize=(10, 6), layout="constrained")
+    gs = fig.add_gridspec(2, 2)
+    plot_signal(a.recording, a.impacts, ax=fig.add_subplot(gs[0, :]))
+    if a.restitution is not None:
+        plot_intervals(a.restitution, ax=fig.add_subplot(gs[1, 0]))
+        plot_heights(a.restitution, ax=fig.add_subplot(gs[1, 1]))
+    else:
+        ax = fig.add_subplot(gs[1, :])
+        ax.text(0.5, 0.5, a.message, ha="center", va="center")
+        ax.set_axis_off()
+    return fig
+
+
+__all__ = ["G", "plot_analysis", "plot_heights", "plot_intervals", "plot_signal", "plot_zoom"]

@@ -1,0 +1,158 @@
+"""Synthesized microphone recordings of a ball on the plate (for Section 2.1 / Fig. 2 and Fig. 3).
+
+No recording of the paper's machine exists, so the course renders its own from physics:
+
+* :func:`drop_impacts` — the ball released from rest above a plate at rest, falling with
+  quadratic air drag (:class:`lifter_lib.acoustics.Ball`), bouncing with restitution e:
+  impact times and impact speeds in closed form;
+* :func:`render` — a microphone signal for any list of impact times and speeds: each impact
+  excites a few damped plate modes (amplitude proportional to the impact speed) after a short
+  contact pulse, plus an echo, white noise, mains hum, a DC offset and optional clipping. An
+  optional plate-position trace becomes a second, potentiometer-like channel (Fig. 3).
+
+Everything is deterministic for a given seed: the same call gives the same samples bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .acoustics import Ball
+from .errors import LifterError, require, require_finite, require_positive
+
+
+@dataclass(frozen=True)
+class PlateSound:
+    """How the plate and the microphone sound (a stated, made-up but plausible model).
+
+    mode_hz, mode_decay_s, mode_gain  the plate modes: frequency, 1/e decay time, relative gain
+    contact_s                         rise time of each impact (the ball's contact) [s]
+    gain_per_mps                      peak of the modes per m/s of impact speed (full scale 1)
+    echo_delay_s, echo_gain           one reflection of every impact (the "second burst")
+    noise_rms, hum_amplitude, hum_hz  white noise, mains hum (with its 3rd harmonic at 1/3)
+    dc_offset                         a constant offset of the microphone amplifier
+    clip                              clip |x| at this level (None: no clipping)
+    """
+
+    mode_hz: tuple[float, ...] = (1130.0, 2470.0, 3810.0, 5590.0)
+    mode_decay_s: tuple[float, ...] = (0.006, 0.004, 0.003, 0.002)
+    mode_gain: tuple[float, ...] = (1.0, 0.8, 0.6, 0.4)
+    contact_s: float = 0.00005
+    gain_per_mps: float = 0.18
+    echo_delay_s: float = 0.012
+    echo_gain: float = 0.3
+    noise_rms: float = 0.0015
+    hum_amplitude: float = 0.01
+    hum_hz: float = 50.0
+    dc_offset: float = 0.02
+    clip: float | None = 0.95
+
+    def __post_init__(self):
+        n = len(self.mode_hz)
+        require(n >= 1 and len(self.mode_decay_s) == n and len(self.mode_gain) == n,
+                "PlateSound: mode_hz, mode_decay_s and mode_gain must have the same, non-zero length")
+        for f in self.mode_hz:
+            require_positive("PlateSound.mode_hz", f)
+        for d in self.mode_decay_s:
+            require_positive("PlateSound.mode_decay_s", d)
+        for name in ("contact_s", "gain_per_mps", "echo_delay_s", "hum_hz"):
+            require_positive(f"PlateSound.{name}", getattr(self, name))
+        for name in ("echo_gain", "noise_rms", "hum_amplitude", "dc_offset"):
+            require_finite(f"PlateSound.{name}", getattr(self, name))
+        require(self.noise_rms >= 0, "PlateSound.noise_rms must be >= 0")
+        if self.clip is not None:
+            require_positive("PlateSound.clip", self.clip)
+
+
+def drop_impacts(drop_height: float, e: float, ball: Ball = Ball(), release_time: float = 0.2,
+                 min_interval: float = 0.004, max_impacts: int = 200):
+    """Impact times [s] and impact speeds [m/s] of a ball dropped on a plate at rest.
+
+    Released from rest at ``release_time`` from ``drop_height`` above the plate; with drag
+    (Ball.fall) it lands, leaves at e times the landing speed, flies up and down (Ball.flight)
+    and so on, until the next interval would be shorter than ``min_interval``.
+    """
+    h = require_positive("drop_height", drop_height)
+    e = require_finite("e", e)
+    require(0 < e < 1, f"e must be in (0, 1), got {e}")
+    t_fall, v = ball.fall(h)
+    times = [release_time + float(t_fall)]
+    speeds = [float(v)]
+    while len(times) < max_impacts:
+        T, v_land = ball.flight(e * speeds[-1])
+        if T < min_interval:
+            break
+        times.append(times[-1] + float(T))
+        speeds.append(float(v_land))
+    return np.array(times), np.array(speeds)
+
+
+def _impact_wave(tau: np.ndarray, sound: PlateSound, amp: float, phases: np.ndarray) -> np.ndarray:
+    """The plate's response at times ``tau`` after the contact starts (0 for tau < 0)."""
+    out = np.zeros_like(tau)
+    on = tau >= 0
+    t = tau[on]
+    rise = 1.0 - np.exp(-t / sound.contact_s)
+    w = np.zeros_like(t)
+    for f, d, g, ph in zip(sound.mode_hz, sound.mode_decay_s, sound.mode_gain, phases):
+        w += g * np.exp(-t / d) * np.sin(2 * np.pi * f * t + ph)
+    out[on] = amp * rise * w
+    return out
+
+
+def render(impact_times, impact_speeds, sample_rate: int = 48_000, duration: float | None = None,
+           seed: int = 0, sound: PlateSound = PlateSound(), plate_position=None,
+           position_range: tuple[float, float] = (0.0, 0.0579)) -> np.ndarray:
+    """Render a microphone recording (and an optional potentiometer channel).
+
+    ``impact_times`` [s] are the true contact starts; each impact's modes scale with its speed
+    [m/s]. ``plate_position`` (samples at ``sample_rate``, metres) becomes channel 1, mapped
+    linearly from ``position_range`` to [-0.9, 0.9] with a little noise. Returns float64 samples,
+    shape (n,) or (n, 2), in [-1, 1].
+    """
+    t_imp = np.asarray(impact_times, dtype=float)
+    v_imp = np.asarray(impact_speeds, dtype=float)
+    require(t_imp.shape == v_imp.shape and t_imp.ndim == 1,
+            "impact_times and impact_speeds must be 1-D and of equal length")
+    require(bool(np.all(np.isfinite(t_imp)) and np.all(np.isfinite(v_imp))), "impact times and speeds must be finite")
+    sr = int(require_positive("sample_rate", sample_rate))
+    if duration is None:
+        duration = (t_imp.max() if t_imp.size else 0.0) + 0.3
+    n = int(round(require_positive("duration", duration) * sr))
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / sr
+    x = np.zeros(n)
+    tail = 8 * max(sound.mode_decay_s) + sound.echo_delay_s
+    for ti, vi in zip(t_imp, v_imp):
+        phases = rng.uniform(-0.3, 0.3, len(sound.mode_hz))
+        amp = sound.gain_per_mps * abs(vi) * rng.uniform(0.9, 1.1)
+        i0 = max(0, int(np.floor(ti * sr)))
+        i1 = min(n, int(np.ceil((ti + tail) * sr)) + 1)
+        if i0 >= n:
+            continue
+        tau = t[i0:i1] - ti
+        x[i0:i1] += _impact_wave(tau, sound, amp, phases)
+        x[i0:i1] += _impact_wave(tau - sound.echo_delay_s, sound, amp * sound.echo_gain, phases[::-1])
+    x += sound.noise_rms * rng.standard_normal(n)
+    hum_phase = rng.uniform(0, 2 * np.pi)
+    x += sound.hum_amplitude * (np.sin(2 * np.pi * sound.hum_hz * t + hum_phase)
+                                + np.sin(2 * np.pi * 3 * sound.hum_hz * t + 2 * hum_phase) / 3)
+    x += sound.dc_offset
+    if sound.clip is not None:
+        x = np.clip(x, -sound.clip, sound.clip)
+    x = np.clip(x, -1.0, 1.0)
+    if plate_position is None:
+        return x
+    p = np.asarray(plate_position, dtype=float)
+    require(p.shape == (n,), f"plate_position must have one sample per audio sample ({n}), got {p.shape}")
+    lo, hi = position_range
+    require(hi > lo, "position_range must be increasing")
+    pot = -0.9 + 1.8 * (p - lo) / (hi - lo) + 0.002 * rng.standard_normal(n)
+    if not np.all(np.isfinite(pot)):
+        raise LifterError("plate_position must be finite")
+    return np.column_stack([x, np.clip(pot, -1.0, 1.0)])
+
+
+__all__ = ["PlateSound", "drop_impacts", "render"]
