@@ -385,9 +385,10 @@ def detect_impacts(rec: Recording, settings: DetectorSettings = DetectorSettings
     starts = np.flatnonzero(cand & ~np.concatenate([[False], cand[:-1]]))
     if starts.size == 0:
         return _empty(sr)
-    # strength: largest energy in the next 3 ms
+    # strength: largest energy from the start of the candidate run to 3 ms after its end
     span = max(1, int(round(0.003 / (hop / sr))))
-    strength = np.array([e[s:s + span].max() for s in starts])
+    ends = np.flatnonzero(cand & ~np.concatenate([cand[1:], [False]]))
+    strength = np.array([e[s:t + span].max() for s, t in zip(starts, ends)])
     # hold-off: loudest first; a candidate within hold_off after an accepted one is its ring/echo
     order = np.argsort(-strength, kind="stable")
     hold = settings.hold_off_s / (hop / sr)
@@ -567,13 +568,13 @@ class Ball:
     @property
     def terminal_speed(self) -> float:
         """sqrt(g / k) [m/s] (infinite without drag)."""
-        return math.inf if self.k == 0 else math.sqrt(self.g / self.k)
+        return math.inf if self.k < 1e-12 else math.sqrt(self.g / self.k)
 
     # The closed forms below solve dv/dt = -g - k v|v|.
     def rise(self, v0):
         """Time to the apex and apex height for launch speed v0 (up): (t_up, H)."""
         v0 = np.asarray(v0, dtype=float)
-        if self.k == 0:
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
             return v0 / self.g, v0**2 / (2 * self.g)
         vt = self.terminal_speed
         return (vt / self.g) * np.arctan(v0 / vt), vt**2 / (2 * self.g) * np.log1p((v0 / vt) ** 2)
@@ -581,10 +582,11 @@ class Ball:
     def fall(self, H):
         """Time to fall height H from rest and the landing speed: (t_down, v_land)."""
         H = np.asarray(H, dtype=float)
-        if self.k == 0:
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
             return np.sqrt(2 * H / self.g), np.sqrt(2 * self.g * H)
         vt = self.terminal_speed
-        t = (vt / self.g) * np.arccosh(np.exp(np.minimum(self.g * H / vt**2, 700)))
+        u = np.minimum(self.g * H / vt**2, 350.0)
+        t = (vt / self.g) * np.arcsinh(np.sqrt(np.expm1(2 * u)))  # arccosh(exp(u)), stable for small u
         return t, vt * np.tanh(self.g * t / vt)
 
     def flight(self, v0):
@@ -596,7 +598,7 @@ class Ball:
     def launch_speed(self, T):
         """Launch speed whose flight lasts T [s] (inverse of :meth:`flight`, by bisection)."""
         T = np.asarray(T, dtype=float)
-        if self.k == 0:
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
             return self.g * T / 2
         lo = np.zeros_like(T)
         hi = np.full_like(T, 1.0)
@@ -615,7 +617,7 @@ class Ball:
     def height_from_landing_speed(self, v):
         """Drop height from rest that lands at speed v."""
         v = np.asarray(v, dtype=float)
-        if self.k == 0:
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
             return v**2 / (2 * self.g)
         vt = self.terminal_speed
         require(bool(np.all(v < vt)), f"a landing speed of {np.max(v):.3g} m/s exceeds the terminal speed {vt:.3g} m/s")
@@ -815,6 +817,11 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
     imp = require_impacts(detect_impacts(rec, settings), rec.name)
     if len(imp) < 4:
         return Analysis(rec, imp, None, f"only {len(imp)} impact(s): e needs at least 4")
+    n = bouncing_run(imp.times)
+    if n < 4:
+        return Analysis(rec, imp, None,
+                        f"the intervals do not shrink like a drop test's for 4 impacts in a row (run of {n}): "
+                        "is the plate moving?")
     return Analysis(rec, imp, restitution(imp.times, ball))
 
 

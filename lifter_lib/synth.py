@@ -41,8 +41,8 @@ class PlateSound:
     mode_gain: tuple[float, ...] = (1.0, 0.8, 0.6, 0.4)
     contact_s: float = 0.00005
     gain_per_mps: float = 0.18
-    echo_delay_s: float = 0.012
-    echo_gain: float = 0.3
+    echo_delay_s: float = 0.018
+    echo_gain: float = 0.4
     noise_rms: float = 0.0015
     hum_amplitude: float = 0.01
     hum_hz: float = 50.0

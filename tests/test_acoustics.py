@@ -1,0 +1,433 @@
+"""Chapter 4: loading, impact detection, restitution, drag, synthesized data, the analyze command."""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import io
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import soundfile as sf
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from lifter_lib import LifterError
+from lifter_lib import acoustics as A
+from lifter_lib import synth as S
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "data"
+REAL = ROOT / ".." / "shared" / "data" / "real"
+
+
+# ----- helpers ---------------------------------------------------------------------------------
+def _drop(sr=48_000, h0=0.3, e=0.65, seed=3, **sound):
+    t, v = S.drop_impacts(h0, e)
+    x = S.render(t, v, sr, duration=float(t[-1]) + 0.2, seed=seed, sound=S.PlateSound(**sound))
+    return x, t
+
+
+def _resolvable(truth, min_interval=0.03):
+    """Leading true impacts whose intervals are all >= min_interval (before the final chatter)."""
+    T = np.diff(truth)
+    short = np.flatnonzero(T < min_interval)
+    return truth if short.size == 0 else truth[: short[0] + 1]
+
+
+def _check_detection(times, truth, tol=1e-4):
+    tr = _resolvable(np.asarray(truth))
+    m = A.match_impacts(times, tr, 0.003)
+    assert m.missed == 0, f"missed {m.missed} of {tr.size}"
+    assert np.all(np.abs(m.errors) < tol), np.abs(m.errors).max()
+    # nothing extra before the chatter
+    assert np.sum(np.asarray(times) < tr[-1] + 0.015) == tr.size
+    return m
+
+
+@pytest.fixture(scope="module")
+def drop48():
+    return _drop()
+
+
+# ----- loading: every encoding and rate -------------------------------------------------------
+ENCODINGS = [
+    ("WAV", "PCM_U8", 3e-4), ("WAV", "PCM_16", 1e-4), ("WAV", "PCM_24", 1e-4), ("WAV", "PCM_32", 1e-4),
+    ("WAV", "FLOAT", 1e-4), ("WAV", "DOUBLE", 1e-4), ("FLAC", "PCM_16", 1e-4), ("FLAC", "PCM_24", 1e-4),
+    ("OGG", "VORBIS", None),
+]
+
+
+@pytest.mark.parametrize(("fmt", "subtype", "tol"), ENCODINGS)
+def test_every_encoding_loads_and_detects(tmp_path, drop48, fmt, subtype, tol):
+    x, truth = drop48
+    path = tmp_path / f"drop.{fmt.lower()}"
+    sf.write(path, x, 48_000, format=fmt, subtype=subtype)
+    rec = A.load_recording(path)
+    assert rec.sample_rate == 48_000 and rec.subtype == subtype
+    assert rec.samples.dtype == np.float64 and np.abs(rec.samples).max() <= 1.0
+    if tol is not None:
+        _check_detection(A.detect_impacts(rec).times, truth, tol)
+    else:
+        _check_lossy(rec, truth)
+
+
+def _check_lossy(rec, truth):
+    """Lossy codecs smear an onset (pre-echo, up to a few ms) and may add a delay: every impact
+    is still found once, and e stays within 0.01 of the value from the lossless file."""
+    imp = A.detect_impacts(rec)
+    tr = _resolvable(np.asarray(truth))
+    d = imp.times[imp.times < tr[-1] + 0.015]
+    assert d.size == tr.size
+    e_lossless = A.restitution(tr).estimate
+    assert abs(A.restitution(imp.times).estimate - e_lossless) < 0.01
+
+
+def test_mp3_where_supported(tmp_path, drop48):
+    if "MP3" not in sf.available_formats():
+        pytest.skip("this libsndfile has no MP3")
+    x, truth = drop48
+    path = tmp_path / "drop.mp3"
+    sf.write(path, x, 48_000, format="MP3", subtype="MPEG_LAYER_III")
+    rec = A.load_recording(path)
+    _check_lossy(rec, truth)
+
+
+@pytest.mark.parametrize("sr", [8_000, 11_025, 16_000, 22_050, 44_100, 48_000, 96_000, 192_000])
+def test_every_rate(tmp_path, sr):
+    x, truth = _drop(sr=sr, seed=sr)
+    path = tmp_path / "d.wav"
+    sf.write(path, x, sr, subtype="PCM_16")
+    rec = A.load_recording(path)
+    assert rec.sample_rate == sr
+    # error budget: a few samples at 8 kHz (125 us per sample), 0.1 ms from 16 kHz up
+    _check_detection(A.detect_impacts(rec).times, truth, 1e-4 if sr >= 16_000 else 2.5e-4)
+
+
+def test_channels_auto_index_and_name(tmp_path, drop48):
+    x, truth = drop48
+    rng = np.random.default_rng(0)
+    other = 0.3 * np.sin(2 * np.pi * 3 * np.arange(x.size) / 48_000) + 0.001 * rng.standard_normal(x.size)
+    path = tmp_path / "st.wav"
+    sf.write(path, np.column_stack([other, x]), 48_000, subtype="PCM_24")
+    assert A.load_recording(path).channel == 1  # auto: the channel with the impacts
+    assert A.load_recording(path, channel=0).channel == 0
+    assert A.load_recording(path, channel="right").channel == 1
+    rec = A.load_recording(path, channel="mic", channel_names=("pot", "mic"))
+    assert rec.channel == 1 and rec.n_channels == 2
+    _check_detection(A.detect_impacts(rec).times, truth)
+    with pytest.raises(LifterError, match="channel 2 does not exist"):
+        A.load_recording(path, channel=2)
+    with pytest.raises(LifterError, match="no channel named"):
+        A.load_recording(path, channel="centre")
+
+
+def test_numpy_arrays_int_and_float(drop48):
+    x, truth = drop48
+    as_int = np.round(x * 32767).astype(np.int16)
+    r1 = A.load_recording(as_int, 48_000)
+    assert abs(r1.samples.max() - x.max()) < 1e-4
+    _check_detection(A.detect_impacts(r1).times, truth)
+    r2 = A.load_recording(np.column_stack([x, x]).astype(np.float32), 48_000.0, channel=1)
+    assert r2.channel == 1
+    with pytest.raises(LifterError, match="needs its sample_rate"):
+        A.load_recording(x)
+
+
+def test_bytes_and_file_objects(tmp_path, drop48):
+    x, _ = drop48
+    buf = io.BytesIO()
+    sf.write(buf, x, 48_000, format="FLAC", subtype="PCM_16")
+    raw = buf.getvalue()
+    assert A.load_recording(memoryview(raw), name="up.flac").name == "up.flac"
+    assert A.load_recording(io.BytesIO(raw)).sample_rate == 48_000
+
+
+# ----- bad input: each refused with one line that names it -------------------------------------
+def _wav_bytes(x, sr=48_000, subtype="PCM_16"):
+    b = io.BytesIO()
+    sf.write(b, x, sr, format="WAV", subtype=subtype)
+    return b.getvalue()
+
+
+def test_bad_files(tmp_path, drop48):
+    x, _ = drop48
+    cases = {}
+    cases["missing"] = (tmp_path / "nope.wav", "does not exist")
+    (tmp_path / "empty.wav").write_bytes(b"")
+    cases["empty"] = (tmp_path / "empty.wav", "is empty")
+    (tmp_path / "notes.wav").write_text("these are my lab notes, not audio\n" * 20)
+    cases["not audio"] = (tmp_path / "notes.wav", "not an audio file")
+    (tmp_path / "trunc.wav").write_bytes(_wav_bytes(x)[: 20_000])
+    cases["truncated"] = (tmp_path / "trunc.wav", "truncated")
+    y = x.copy()
+    y[1000] = np.nan
+    (tmp_path / "nan.wav").write_bytes(_wav_bytes(y, subtype="FLOAT"))
+    cases["nan"] = (tmp_path / "nan.wav", "NaN or infinite")
+    y[1000] = np.inf
+    (tmp_path / "inf.wav").write_bytes(_wav_bytes(y, subtype="DOUBLE"))
+    cases["inf"] = (tmp_path / "inf.wav", "NaN or infinite")
+    (tmp_path / "short.wav").write_bytes(_wav_bytes(x[:500]))
+    cases["short"] = (tmp_path / "short.wav", "too short")
+    (tmp_path / "silent.wav").write_bytes(_wav_bytes(np.zeros(48_000)))
+    cases["silent"] = (tmp_path / "silent.wav", "silent")
+    (tmp_path / "folder.wav").mkdir()
+    cases["folder"] = (tmp_path / "folder.wav", "not a file")
+    for what, (path, msg) in cases.items():
+        with pytest.raises(LifterError, match=msg) as info:
+            A.load_recording(path)
+        assert "\n" not in str(info.value), what
+
+
+def test_bad_rates_and_arrays():
+    with pytest.raises(LifterError, match="outside 8000-192000"):
+        A.load_recording(np.ones(4000) * 0.1, 4000)
+    with pytest.raises(LifterError, match="outside 8000-192000"):
+        A.load_recording(np.zeros(400_000), 384_000)
+    with pytest.raises(LifterError, match="sample_rate must be > 0"):
+        A.load_recording(np.zeros(1000), -1)
+    with pytest.raises(LifterError, match="NaN"):
+        A.load_recording(np.array([0.0, np.nan] * 10_000), 8000)
+    with pytest.raises(LifterError, match="shape"):
+        A.load_recording(np.zeros((10, 10, 10)), 8000)
+
+
+def test_no_impacts_is_refused():
+    rng = np.random.default_rng(1)
+    noise = 0.01 * rng.standard_normal(48_000) + 0.02 * np.sin(2 * np.pi * 50 * np.arange(48_000) / 48_000)
+    rec = A.load_recording(noise, 48_000)
+    assert len(A.detect_impacts(rec)) == 0
+    with pytest.raises(LifterError, match="holds no impacts"):
+        A.analyze(rec)
+
+
+def test_settings_validate():
+    with pytest.raises(LifterError, match="hold_off_s"):
+        A.DetectorSettings(hold_off_s=0)
+    with pytest.raises(LifterError, match="band_low_hz"):
+        A.DetectorSettings(band_low_hz=5000, band_high_hz=1000)
+    with pytest.raises(LifterError, match="noise_quantile"):
+        A.DetectorSettings(noise_quantile=1.5)
+    with pytest.raises(LifterError):
+        A.PhyphoxSettings(buffer=3)
+    with pytest.raises(LifterError, match="drag_coefficient"):
+        A.Ball(drag_coefficient=-1)
+
+
+# ----- detection against ground truth ----------------------------------------------------------
+def test_shipped_drop_test_against_truth():
+    truth = json.loads((DATA / "drop_test.json").read_text())
+    rec = A.load_recording(DATA / "drop_test.wav")
+    assert rec.sample_rate == truth["sample_rate"]
+    imp = A.detect_impacts(rec)
+    m = _check_detection(imp.times, truth["impact_times_s"])
+    assert np.median(np.abs(m.errors)) < 1e-4
+    assert np.all((imp.confidence >= 0) & (imp.confidence <= 1))
+
+
+def test_shipped_lifting_run_against_truth():
+    truth = json.loads((DATA / "lifting_run.json").read_text())
+    rec = A.load_recording(DATA / "lifting_run.wav")
+    assert rec.channel == 0 and rec.n_channels == 2  # auto-picked the microphone
+    imp = A.detect_impacts(rec)
+    m = A.match_impacts(imp.times, truth["impact_times_s"], 0.003)
+    assert m.missed == 0 and m.extra == 0
+    assert np.all(np.abs(m.errors) < 1e-4)
+    # steady lifting: the intervals settle at one crank revolution
+    T = np.diff(imp.times)[-4:]
+    assert np.allclose(T, 2 * np.pi / truth["crank_speed_rad_s"], rtol=0.01)
+
+
+def test_short_hold_off_counts_the_echo_twice(drop48):
+    x, truth = drop48
+    rec = A.load_recording(x, 48_000)
+    tr = _resolvable(truth)
+    short = A.detect_impacts(rec, A.DetectorSettings(hold_off_s=0.005))
+    n_short = np.sum(short.times < tr[-1] + 0.015)
+    assert n_short > tr.size  # echoes 18 ms after each impact come in as bounces
+    echoes = short.times[:, None] - tr[None, :]
+    assert np.any(np.isclose(echoes, 0.018, atol=5e-4))
+
+
+def test_comparison_detectors_are_coarser(drop48):
+    x, truth = drop48
+    rec = A.load_recording(x, 48_000)
+    tr = _resolvable(truth)
+    ph = A.detect_phyphox(rec)
+    assert 2 <= len(ph) <= 6
+    mp = A.match_impacts(ph.times, tr, 0.01)
+    assert np.all(mp.errors >= 0)  # a peak comes after the onset
+    fh = A.detect_fixed_hop(rec)
+    mf = A.match_impacts(fh.times, tr, 0.03)
+    assert mf.errors.size >= 4
+    assert np.max(np.abs(mf.errors)) < 512 / 22050 + 1e-3  # one hop
+    ours = A.match_impacts(A.detect_impacts(rec).times, tr, 0.003)
+    assert np.median(np.abs(ours.errors)) < 0.2 * np.median(np.abs(mf.errors))
+
+
+# ----- the real recording (tests only; never copied into the repo) -----------------------------
+@pytest.mark.skipif(not (REAL / "pingpong.wav").exists(), reason="../shared/data/real is absent")
+def test_real_recording():
+    rec = A.load_recording(REAL / "pingpong.wav")
+    marks = np.loadtxt(REAL / "30_bounces_reference.csv", delimiter=",", skiprows=1, usecols=0) / 1000
+    imp = A.detect_impacts(rec)
+    span = imp.times[(imp.times > marks[0] - 0.01) & (imp.times < marks[-1] + 0.01)]
+    # one detection per marked bounce in the marked span: every bounce found, no echo counted twice
+    assert span.size == marks.size == 30
+    assert np.all(np.diff(span) > 0.03)
+    m = A.match_impacts(imp.times, marks, 0.005)
+    assert m.missed == 0
+    # the onset precedes the author's hand mark (1 ms resolution, placed on the burst): the
+    # marks lie 0.4-4.3 ms after the first sound; the median is 1.5 ms
+    assert np.all(m.errors < 0) and np.all(m.errors > -0.0045)
+    assert np.sum(np.abs(m.errors) <= 0.002) >= 14
+    r = A.restitution(imp.times)
+    assert 0.93 <= r.estimate <= 0.96
+    assert r.ci95[0] < r.estimate < r.ci95[1]
+    assert r.n_used >= 30
+    r30 = A.restitution(span)
+    assert 0.93 <= r30.estimate <= 0.96
+
+
+# ----- restitution and drag ---------------------------------------------------------------------
+def test_geometric_intervals_give_e_exactly():
+    T = 0.4 * 0.7 ** np.arange(8)
+    t = np.concatenate([[0.3], 0.3 + np.cumsum(T)])
+    r = A.restitution(t, A.Ball(drag_coefficient=0.0))
+    assert r.estimate == pytest.approx(0.7, abs=1e-12)
+    assert r.ci95[0] == pytest.approx(0.7, abs=1e-9) and r.ci95[1] == pytest.approx(0.7, abs=1e-9)
+    assert np.allclose(r.ratios, 0.7)
+    assert np.allclose(r.heights_m, 9.81 * T**2 / 8)
+    assert r.drop_height_m == pytest.approx(9.81 * (0.4 / 0.7) ** 2 / 8)
+    assert r.drag_corrected == pytest.approx(0.7, abs=1e-9)  # no drag: the same
+    assert r.drag_drop_height_m == pytest.approx(r.drop_height_m, rel=1e-9)
+
+
+def test_noisy_intervals_interval_covers():
+    rng = np.random.default_rng(5)
+    T = 0.4 * 0.65 ** np.arange(6) * (1 + 0.002 * rng.standard_normal(6))
+    lo, hi = A.fit_log_intervals(T)[1]
+    assert lo < 0.65 < hi
+
+
+def _integrate(ball, v0):
+    """Flight time and landing speed by direct numerical integration of dv/dt = -g - k v|v|."""
+    def f(t, s):
+        return [s[1], -ball.g - ball.k * s[1] * abs(s[1])]
+
+    def land(t, s):
+        return s[0]
+
+    land.terminal, land.direction = True, -1
+    sol = solve_ivp(f, (0, 10), [0.0, v0], events=land, rtol=1e-11, atol=1e-12, first_step=1e-6)
+    return sol.t_events[0][0], -sol.y_events[0][0][1]
+
+
+@pytest.mark.parametrize("v0", [0.3, 1.5, 4.0, 9.0])
+def test_drag_flight_matches_numerical_integration(v0):
+    b = A.Ball()
+    T, v = b.flight(v0)
+    Tn, vn = _integrate(b, v0)
+    assert T == pytest.approx(Tn, rel=1e-7) and v == pytest.approx(vn, rel=1e-7)
+    assert b.launch_speed(T) == pytest.approx(v0, rel=1e-9)
+    assert 8.0 < b.terminal_speed < 9.2
+
+
+@settings(max_examples=25, deadline=None)
+@given(e=st.floats(0.3, 0.95), h0=st.floats(0.05, 1.5), cd=st.floats(0.0, 0.6))
+def test_drag_correction_recovers_e(e, h0, cd):
+    ball = A.Ball(drag_coefficient=cd)
+    t, _ = S.drop_impacts(h0, e, ball, min_interval=0.02, max_impacts=10)
+    if t.size < 4:
+        return
+    r = A.restitution(t, ball)
+    assert r.drag_corrected == pytest.approx(e, abs=1e-6)
+    assert r.drag_drop_height_m == pytest.approx(h0, rel=1e-5)
+    assert r.estimate <= e + 1e-9  # ignoring drag can only make e look smaller
+
+
+def test_restitution_refuses_too_few_or_unordered():
+    with pytest.raises(LifterError, match="at least 4 impacts"):
+        A.restitution([0.1, 0.5, 0.8])
+    with pytest.raises(LifterError, match="increase"):
+        A.restitution([0.1, 0.5, 0.4, 0.9, 1.0])
+
+
+def test_drop_test_e_within_paper_tolerance():
+    a = A.analyze(DATA / "drop_test.wav")
+    assert abs(a.restitution.estimate - 0.65) <= 0.01
+    assert abs(a.restitution.drag_corrected - 0.65) <= 0.001
+    assert a.restitution.drag_bias < 0
+
+
+# ----- the synthesized data regenerate bit for bit ----------------------------------------------
+def test_data_regenerates_bit_for_bit(tmp_path):
+    spec = importlib.util.spec_from_file_location("make_recordings", DATA / "make_recordings.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    made = mod.make_all(tmp_path)
+    assert len(made) >= 4
+    for p in made:
+        ours = hashlib.sha256(p.read_bytes()).hexdigest()
+        shipped = hashlib.sha256((DATA / p.name).read_bytes()).hexdigest()
+        assert ours == shipped, p.name
+    total = sum(f.stat().st_size for f in DATA.iterdir() if f.is_file())
+    assert total < 5_000_000
+    assert "synthesized" in (DATA / "README.md").read_text().lower()
+
+
+# ----- the analyze command ----------------------------------------------------------------------
+def _cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "lifter_lib", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=60)
+
+
+def test_cli_json_and_table(tmp_path):
+    p = _cli("analyze", str(DATA / "drop_test.wav"), "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["sample_rate"] == 48_000
+    assert len(d["impacts"]) >= 7 and isinstance(d["impacts"][0]["time"], float)
+    r = d["restitution"]
+    assert r["ci95"][0] < r["estimate"] < r["ci95"][1] and abs(r["drag_corrected"] - 0.65) < 0.001
+    assert len(d["heights_m"]) == r["impacts_used"] - 1
+    t = _cli("analyze", str(DATA / "lifting_run.wav"), "--channel", "0")
+    assert t.returncode == 0 and "impacts" in t.stdout and "not estimated" in t.stdout
+
+
+def test_cli_plot_never_overwrites(tmp_path):
+    out = tmp_path / "fig.png"
+    p = _cli("analyze", str(DATA / "drop_test.wav"), "--plot", str(out), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert out.stat().st_size > 10_000
+    before = out.read_bytes()
+    p = _cli("analyze", str(DATA / "drop_test.wav"), "--plot", str(out), cwd=tmp_path)
+    assert p.returncode == 2 and "--force" in p.stderr and out.read_bytes() == before
+    p = _cli("analyze", str(DATA / "drop_test.wav"), "--plot", str(out), "--force", cwd=tmp_path)
+    assert p.returncode == 0
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["fig.png"]  # nothing else written
+
+
+def test_cli_bad_input_one_line(tmp_path):
+    (tmp_path / "junk.wav").write_bytes(bytes(range(256)) * 40)
+    (tmp_path / "empty.ogg").write_bytes(b"")
+    bad = [
+        (["analyze", str(tmp_path / "missing.wav")], "does not exist"),
+        (["analyze", str(tmp_path / "junk.wav")], "not an audio file"),
+        (["analyze", str(tmp_path / "empty.ogg")], "empty"),
+        (["analyze", str(DATA / "drop_test.wav"), "--channel", "3"], "does not exist"),
+        (["analyze", str(DATA / "drop_test.wav"), "--channel", "x"], "invalid int"),
+        (["analyze", str(DATA / "drop_test.wav"), "--plot", str(tmp_path / "no" / "f.png")], "does not exist"),
+        (["analyze"], "required"),
+    ]
+    for args, msg in bad:
+        p = _cli(*args)
+        assert p.returncode == 2, args
+        assert msg in p.stderr, (args, p.stderr)
+        assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr, p.stderr
+        assert p.stdout == ""
