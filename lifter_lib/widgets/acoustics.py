@@ -1,0 +1,141 @@
+"""Widgets for Chapter 4: detector sliders, and analysing a student's own recording.
+
+Every callback catches :class:`~lifter_lib.errors.LifterError` and prints its one-line message
+in the output area instead of raising.
+"""
+
+from __future__ import annotations
+
+import io
+
+import ipywidgets as W
+import matplotlib.pyplot as plt
+import numpy as np
+from IPython.display import display
+
+from .. import acoustics as A
+from ..errors import LifterError
+
+
+def summary(a: A.Analysis) -> str:
+    """A few lines of text for an :class:`~lifter_lib.acoustics.Analysis`."""
+    rec, imp, r = a.recording, a.impacts, a.restitution
+    lines = [f"{rec.name}: {rec.sample_rate} Hz, channel {rec.channel} of {rec.n_channels}, "
+             f"{rec.duration:.2f} s, {len(imp)} impacts at "
+             + ", ".join(f"{t:.4f}" for t in imp.times[:12]) + (" ..." if len(imp) > 12 else "") + " s"]
+    if r is None:
+        lines.append(f"e not estimated: {a.message}")
+    else:
+        lines.append(f"e = {r.estimate:.4f} (95 % {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}) from {r.n_used} impacts; "
+                     f"with drag {r.drag_corrected:.4f}")
+        lines.append("apex heights [cm]: " + ", ".join(f"{h * 100:.2f}" for h in r.heights_m)
+                     + f"; drop height {r.drop_height_m * 100:.1f} cm ({r.drag_drop_height_m * 100:.1f} with drag)")
+    return "\n".join(lines)
+
+
+def analyze_and_show(source, name=None, channel=None):
+    """Run the pipeline on a path, bytes or Recording; print the summary and draw the figure.
+
+    Returns the Analysis, or None after printing the message of a bad file."""
+    from ..plots.acoustics import plot_analysis
+
+    try:
+        if isinstance(source, (bytes, bytearray, memoryview)):
+            source = A.load_recording(source, channel=channel, name=name)
+        a = A.analyze(source, channel=channel)
+    except LifterError as exc:
+        print(f"Cannot analyse this recording: {exc}")
+        return None
+    print(summary(a))
+    plot_analysis(a)
+    plt.show()
+    return a
+
+
+def upload_app(default_path: str = ""):
+    """A file-upload widget and a path field; both go through :func:`analyze_and_show`."""
+    up = W.FileUpload(accept=".wav,.flac,.ogg,.mp3", multiple=False, description="Upload")
+    path = W.Text(value=str(default_path), description="or path:", layout=W.Layout(width="60%"))
+    chan = W.Text(value="auto", description="channel:", layout=W.Layout(width="20%"))
+    go = W.Button(description="Analyse path")
+    out = W.Output()
+
+    def _channel():
+        c = chan.value.strip()
+        if c in ("", "auto"):
+            return None
+        try:
+            return int(c)
+        except ValueError:
+            return c
+
+    def on_upload(change):
+        with out:
+            out.clear_output(wait=True)
+            value = change["new"]
+            if not value:
+                return
+            item = value[0]
+            analyze_and_show(bytes(item["content"]), name=item.get("name", "upload"), channel=_channel())
+
+    def on_go(_):
+        with out:
+            out.clear_output(wait=True)
+            if not path.value.strip():
+                print("Type the path of a recording first.")
+                return
+            analyze_and_show(path.value.strip(), channel=_channel())
+
+    up.observe(on_upload, names="value")
+    go.on_click(on_go)
+    box = W.VBox([W.HBox([up, chan]), W.HBox([path, go]), out])
+    return box
+
+
+def detector_explorer(rec: A.Recording, truth=None):
+    """Sliders for the threshold and the hold-off: see missed and doubled bounces, and e."""
+    from ..plots.acoustics import plot_signal
+
+    truth = None if truth is None else np.asarray(truth, dtype=float)
+
+    def show(threshold_db=12.0, hold_off_ms=25.0, jump_db=9.0):
+        try:
+            s = A.DetectorSettings(threshold_db=threshold_db, hold_off_s=hold_off_ms / 1000, jump_db=jump_db)
+            imp = A.detect_impacts(rec, s)
+        except LifterError as exc:
+            print(f"Cannot detect: {exc}")
+            return
+        fig, ax = plt.subplots(figsize=(9, 3), layout="constrained")
+        plot_signal(rec, imp, truth=truth, ax=ax)
+        line = f"{len(imp)} impacts detected"
+        if truth is not None:
+            m = A.match_impacts(imp.times, truth, 0.003)
+            line += f"; of {truth.size} true impacts {m.missed} missed, {m.extra} extra (echoes or noise)"
+        print(line)
+        try:
+            r = A.restitution(imp.times, trim=False)
+            print(f"e from all detected intervals = {r.estimate:.4f} (95 % {r.ci95[0]:.4f} .. {r.ci95[1]:.4f})")
+        except LifterError as exc:
+            print(f"e: {exc}")
+        plt.show()
+
+    return W.interactive(
+        show,
+        threshold_db=W.FloatSlider(value=12.0, min=0.0, max=60.0, step=1.0, description="threshold [dB]",
+                                   continuous_update=False, style={"description_width": "initial"}),
+        hold_off_ms=W.FloatSlider(value=25.0, min=0.5, max=200.0, step=0.5, description="hold-off [ms]",
+                                  continuous_update=False, style={"description_width": "initial"}),
+        jump_db=W.FloatSlider(value=9.0, min=0.0, max=40.0, step=1.0, description="jump [dB]",
+                              continuous_update=False, style={"description_width": "initial"}),
+    )
+
+
+def decode_upload(value) -> A.Recording:
+    """The Recording in an ipywidgets 8 FileUpload ``value`` (a tuple of dicts with ``content``)."""
+    if not value:
+        raise LifterError("nothing uploaded yet")
+    item = value[0]
+    return A.load_recording(io.BytesIO(bytes(item["content"])), name=item.get("name", "upload"))
+
+
+__all__ = ["analyze_and_show", "decode_upload", "detector_explorer", "summary", "upload_app"]
