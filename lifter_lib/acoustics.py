@@ -183,7 +183,7 @@ def _decode(raw: bytes, label: str):
             sr, frames, subtype = f.samplerate, f.frames, f.subtype
             data = f.read(dtype="float64", always_2d=True)
     except (sf.LibsndfileError, RuntimeError, TypeError) as exc:
-        msg = str(exc).split("\n")[0]
+        msg = str(exc).split("\n")[0].rsplit(": ", 1)[-1]  # drop "Error opening <BytesIO ...>"
         raise LifterError(f"{label} is not an audio file soundfile can read ({msg})") from None
     if frames > 0 and data.shape[0] < frames:
         raise LifterError(f"{label} is truncated: {data.shape[0]} of {frames} frames could be read")
