@@ -49,7 +49,7 @@ def drop_test(out: Path) -> list[Path]:
 
 
 def lifting_impacts(omega: float, e: float, drop_height: float, release_time: float, duration: float,
-                    linkage: Linkage = Linkage(), theta0: float = 0.0, g: float = 9.81):
+                    linkage: Linkage | None = None, theta0: float = 0.0, g: float = 9.81):
     """A ball on a plate driven by Eq. 1 at constant crank speed ``omega`` [rad/s].
 
     Heights are measured from the plate's lowest point. The ball flies exactly (no drag) between
@@ -57,6 +57,8 @@ def lifting_impacts(omega: float, e: float, drop_height: float, release_time: fl
     ball, Eq. 13). Hits are found by scanning the gap ball - plate in 0.1 ms steps and refining
     the sign change by bisection. Returns hit times, relative impact speeds |v_in - v_plate|.
     """
+    linkage = linkage or Linkage()
+
     def plate(t):
         return linkage.displacement(theta0 + omega * t)
 

@@ -388,7 +388,7 @@ def detect_impacts(rec: Recording, settings: DetectorSettings = DetectorSettings
     # strength: largest energy from the start of the candidate run to 3 ms after its end
     span = max(1, int(round(0.003 / (hop / sr))))
     ends = np.flatnonzero(cand & ~np.concatenate([cand[1:], [False]]))
-    strength = np.array([e[s:t + span].max() for s, t in zip(starts, ends)])
+    strength = np.array([e[s:t + span].max() for s, t in zip(starts, ends, strict=True)])
     # hold-off: loudest first; a candidate within hold_off after an accepted one is its ring/echo
     order = np.argsort(-strength, kind="stable")
     hold = settings.hold_off_s / (hop / sr)
@@ -779,7 +779,7 @@ class Analysis:
             "duration_s": self.recording.duration,
             "impacts": [
                 {"time": float(t), "amplitude": float(a), "confidence": float(c), "snr_db": float(s)}
-                for t, a, c, s in zip(imp.times, imp.amplitudes, imp.confidence, imp.snr_db)
+                for t, a, c, s in zip(imp.times, imp.amplitudes, imp.confidence, imp.snr_db, strict=True)
             ],
         }
         r = self.restitution

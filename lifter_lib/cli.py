@@ -42,7 +42,7 @@ def _format_analysis(a) -> str:
              "  #    time [s]   interval [s]   ratio   amplitude   confidence",
              "  --   --------   ------------   -----   ---------   ----------"]
     T = imp.intervals
-    for i, (t, amp, c) in enumerate(zip(imp.times, imp.amplitudes, imp.confidence)):
+    for i, (t, amp, c) in enumerate(zip(imp.times, imp.amplitudes, imp.confidence, strict=True)):
         iv = f"{T[i - 1]:12.5f}" if i > 0 else " " * 12
         ra = f"{T[i - 1] / T[i - 2]:5.3f}" if i > 1 else " " * 5
         lines.append(f"  {i:<3d}{t:10.5f}   {iv}   {ra}   {amp:9.4f}   {c:10.2f}")

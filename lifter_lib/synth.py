@@ -66,7 +66,7 @@ class PlateSound:
             require_positive("PlateSound.clip", self.clip)
 
 
-def drop_impacts(drop_height: float, e: float, ball: Ball = Ball(), release_time: float = 0.2,
+def drop_impacts(drop_height: float, e: float, ball: Ball | None = None, release_time: float = 0.2,
                  min_interval: float = 0.004, max_impacts: int = 200):
     """Impact times [s] and impact speeds [m/s] of a ball dropped on a plate at rest.
 
@@ -74,6 +74,7 @@ def drop_impacts(drop_height: float, e: float, ball: Ball = Ball(), release_time
     (Ball.fall) it lands, leaves at e times the landing speed, flies up and down (Ball.flight)
     and so on, until the next interval would be shorter than ``min_interval``.
     """
+    ball = ball or Ball()
     h = require_positive("drop_height", drop_height)
     e = require_finite("e", e)
     require(0 < e < 1, f"e must be in (0, 1), got {e}")
@@ -96,7 +97,7 @@ def _impact_wave(tau: np.ndarray, sound: PlateSound, amp: float, phases: np.ndar
     t = tau[on]
     rise = 1.0 - np.exp(-t / sound.contact_s)
     w = np.zeros_like(t)
-    for f, d, g, ph in zip(sound.mode_hz, sound.mode_decay_s, sound.mode_gain, phases):
+    for f, d, g, ph in zip(sound.mode_hz, sound.mode_decay_s, sound.mode_gain, phases, strict=True):
         w += g * np.exp(-t / d) * np.sin(2 * np.pi * f * t + ph)
     out[on] = amp * rise * w
     return out
@@ -125,7 +126,7 @@ def render(impact_times, impact_speeds, sample_rate: int = 48_000, duration: flo
     t = np.arange(n) / sr
     x = np.zeros(n)
     tail = 8 * max(sound.mode_decay_s) + sound.echo_delay_s
-    for ti, vi in zip(t_imp, v_imp):
+    for ti, vi in zip(t_imp, v_imp, strict=True):
         phases = rng.uniform(-0.3, 0.3, len(sound.mode_hz))
         amp = sound.gain_per_mps * abs(vi) * rng.uniform(0.9, 1.1)
         i0 = max(0, int(np.floor(ti * sr)))

@@ -431,3 +431,72 @@ def test_cli_bad_input_one_line(tmp_path):
         assert msg in p.stderr, (args, p.stderr)
         assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr, p.stderr
         assert p.stdout == ""
+
+
+# ----- report, checks, widgets, notebook -------------------------------------------------------
+def test_report_claim_e_drop_test():
+    from lifter_lib.report import collect_claims
+
+    c = {x.id: x for x in collect_claims()}["e_drop_test"]
+    assert c.paper == 0.65 and c.holds and abs(c.reproduced - 0.65) <= 0.01
+    assert "SYNTHESIZED" in c.note and c.chapter == "04"
+
+
+def test_exercise_checks_accept_right_and_reject_wrong():
+    from lifter_lib import checks
+
+    t = A.detect_impacts(A.load_recording(DATA / "drop_test.wav")).times
+    truth = json.loads((DATA / "drop_test.json").read_text())
+    g = 2 * truth["drop_height_m"] / (t[0] - truth["release_time_s"]) ** 2
+    assert checks.ex4_g_from_fall(g) and not checks.ex4_g_from_fall(9.81)
+    assert not checks.ex4_g_from_fall("nine")
+    r = (t[2] - t[1]) / (t[1] - t[0])
+    assert checks.ex4_e_first_ratio(r) and not checks.ex4_e_first_ratio(0.65)
+
+
+def test_widgets_upload_path_and_bad_file(capsys):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from lifter_lib.widgets import acoustics as W
+
+    raw = (DATA / "drop_test.wav").read_bytes()
+    rec = W.decode_upload(({"name": "mine.wav", "content": memoryview(raw)},))
+    assert rec.name == "mine.wav" and rec.sample_rate == 48_000
+    with pytest.raises(LifterError, match="nothing uploaded"):
+        W.decode_upload(())
+    a = W.analyze_and_show(raw, name="mine.wav")
+    assert a is not None and abs(a.restitution.estimate - 0.65) < 0.01
+    assert W.analyze_and_show(str(DATA / "README.md")) is None
+    assert W.analyze_and_show(b"") is None
+    out = capsys.readouterr().out
+    assert "e = 0.64" in out and "not an audio file" in out and "empty" in out
+    assert "Traceback" not in out
+    app = W.upload_app(str(DATA / "drop_test.wav"))
+    assert len(app.children) == 3
+    ex = W.detector_explorer(rec, truth=json.loads((DATA / "drop_test.json").read_text())["impact_times_s"])
+    labels = [c.description for c in ex.children[:3]]
+    assert labels == ["threshold [dB]", "hold-off [ms]", "jump [dB]"]
+    assert all(not c.continuous_update for c in ex.children[:3])
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
+def test_notebook_is_clean_and_navigates():
+    import nbformat
+
+    from lifter_lib.course import CHAPTERS, navigation
+
+    name = "04-listening-to-the-ball.ipynb"
+    assert name in [c[0] for c in CHAPTERS]
+    nb = nbformat.read(ROOT / "notebooks" / name, as_version=4)
+    assert nb.cells[-1].cell_type == "markdown" and nb.cells[-1].source == navigation(name)
+    for c in nb.cells:
+        if c.cell_type == "code":
+            assert c.outputs == [] and c.execution_count is None
+            if "solution" in c.metadata.get("tags", []):
+                src = c.source
+                assert "### BEGIN SOLUTION" in src and "checks." in src.split("### END SOLUTION")[1]
+    text = " ".join(c.source for c in nb.cells)
+    assert "synthesized" in text.lower()

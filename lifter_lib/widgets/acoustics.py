@@ -11,7 +11,6 @@ import io
 import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
-from IPython.display import display
 
 from .. import acoustics as A
 from ..errors import LifterError

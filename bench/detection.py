@@ -1,0 +1,180 @@
+"""Benchmark of Chapter 4's impact detector (run: python bench/detection.py).
+
+1. Speed: analysing 60 s of 48 kHz audio (30 synthesized drop tests in a row), best of 5 runs,
+   against the target of 0.2 s.
+2. Accuracy on the shipped synthesized recordings (data/*.wav) against their ground truth:
+   median onset error (target < 0.1 ms), missed and extra impacts, error in e, time taken - for
+   this detector, the phyphox-style detector, the fixed-hop detector and librosa's onset detector
+   (librosa is installed for this benchmark only; without it its fields are null).
+
+Only impacts before the final chatter (intervals >= 30 ms) count as ground truth; a detection
+counts as matched within 30 ms of a true impact. All numbers come from this one run; the last
+line is a JSON object.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from lifter_lib import LifterError  # noqa: E402
+from lifter_lib import acoustics as A  # noqa: E402
+from lifter_lib import synth as S  # noqa: E402
+
+TOL = 0.03
+
+
+def resolvable(truth, min_interval=0.03):
+    T = np.diff(truth)
+    short = np.flatnonzero(T < min_interval)
+    return truth if short.size == 0 else truth[: short[0] + 1]
+
+
+def librosa_detector():
+    try:
+        import librosa
+    except ImportError:
+        return None
+
+    def detect(rec):
+        y = librosa.resample(rec.samples - rec.samples.mean(), orig_sr=rec.sample_rate, target_sr=22050)
+        t = librosa.onset.onset_detect(y=y, sr=22050, hop_length=512, units="time")
+        return np.asarray(t, dtype=float)
+
+    detect.version = librosa.__version__
+    return detect
+
+
+def timed(fn, rec, repeats=3):
+    best, out = np.inf, None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn(rec)
+        best = min(best, time.perf_counter() - t0)
+    return out, best
+
+
+def evaluate(name, times, truth, elapsed, e_true=None):
+    tr = resolvable(np.asarray(truth))
+    d = np.asarray(times)
+    d_in = d[d < tr[-1] + 0.015]
+    m = A.match_impacts(d_in, tr, TOL)
+    row = {"detector": name, "impacts": int(d_in.size), "missed": m.missed, "extra": m.extra,
+           "median_onset_error_ms": float(np.median(np.abs(m.errors)) * 1000) if m.errors.size else None,
+           "seconds": elapsed, "e": None, "e_error": None}
+    if e_true is not None:
+        try:
+            e = A.restitution(d_in).estimate
+            row["e"], row["e_error"] = e, e - e_true
+        except LifterError as exc:
+            row["e_note"] = str(exc)
+    return row
+
+
+def main() -> int:
+    # ----- 1. speed ----------------------------------------------------------------------------
+    sr = 48_000
+    t1, v1 = S.drop_impacts(0.3, 0.65, release_time=0.0)
+    times = np.concatenate([t1 + 2.0 * i for i in range(30)])
+    speeds = np.tile(v1, 30)
+    x = S.render(times, speeds, sr, duration=60.0, seed=7)
+    rec60 = A.load_recording(x, sr)
+    per_run = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        imp = A.detect_impacts(rec60)
+        A.restitution(imp.times[:7])
+        per_run.append(time.perf_counter() - t0)
+    spm = min(per_run)
+    t0 = time.perf_counter()
+    A.load_recording(ROOT / "data" / "drop_test.wav")
+    load_s = time.perf_counter() - t0
+    print(f"speed: 60 s of 48 kHz audio analysed in {spm:.4f} s (best of 5; target 0.2 s -> "
+          f"{spm / 0.2:.2f} of the budget); loading the 1.8 s drop test took {load_s * 1000:.1f} ms")
+    m60 = A.match_impacts(imp.times, np.concatenate([resolvable(t1) + 2.0 * i for i in range(30)]), 0.003)
+    print(f"       on that 60 s file: {len(imp)} impacts, {m60.missed} of the resolvable ones missed, "
+          f"median onset error {np.median(np.abs(m60.errors)) * 1e6:.1f} us")
+
+    # ----- 2. accuracy on the shipped recordings ------------------------------------------------
+    lib = librosa_detector()
+    if lib is None:
+        print("librosa is not installed: its fields are null (pip install librosa to compare; bench only)")
+    else:
+        print(f"librosa {lib.version}: onset_detect at 22.05 kHz, hop 512 (its defaults)")
+    rows = []
+    for stem in ("drop_test", "lifting_run"):
+        truth = json.loads((ROOT / "data" / f"{stem}.json").read_text())
+        rec = A.load_recording(ROOT / "data" / f"{stem}.wav", channel=0)
+        e_true = truth["e"] if stem == "drop_test" else None
+        dets = [("onset (this course)", lambda r: A.detect_impacts(r).times),
+                ("phyphox-style", lambda r: A.detect_phyphox(r).times),
+                ("fixed hop 23 ms", lambda r: A.detect_fixed_hop(r).times)]
+        if lib is not None:
+            dets.append(("librosa", lib))
+        lib_warm = lib(rec) if lib is not None else None  # first call compiles (numba); not timed
+        del lib_warm
+        for name, fn in dets:
+            t, el = timed(fn, rec)
+            row = evaluate(name, t, truth["impact_times_s"], el, e_true)
+            row["file"] = stem
+            rows.append(row)
+
+    print()
+    print(f"{'file':12s} {'detector':20s} {'found':>5s} {'missed':>6s} {'extra':>5s} {'median err [ms]':>15s} "
+          f"{'e':>7s} {'e - 0.65':>9s} {'time [ms]':>9s}")
+    for r in rows:
+        err = "-" if r["median_onset_error_ms"] is None else f"{r['median_onset_error_ms']:.4f}"
+        e = "-" if r["e"] is None else f"{r['e']:.4f}"
+        de = "-" if r["e_error"] is None else f"{r['e_error']:+.4f}"
+        print(f"{r['file']:12s} {r['detector']:20s} {r['impacts']:5d} {r['missed']:6d} {r['extra']:5d} {err:>15s} "
+              f"{e:>7s} {de:>9s} {r['seconds'] * 1000:9.2f}")
+
+    def pooled(name):
+        errs = []
+        for stem in ("drop_test", "lifting_run"):
+            truth = json.loads((ROOT / "data" / f"{stem}.json").read_text())
+            rec = A.load_recording(ROOT / "data" / f"{stem}.wav", channel=0)
+            fn = {"onset": lambda r: A.detect_impacts(r).times, "phyphox": lambda r: A.detect_phyphox(r).times,
+                  "librosa": lib}[name]
+            if fn is None:
+                return None
+            tr = resolvable(np.asarray(truth["impact_times_s"]))
+            d = np.asarray(fn(rec))
+            errs.append(A.match_impacts(d[d < tr[-1] + 0.015], tr, TOL).errors)
+        e = np.concatenate(errs)
+        return float(np.median(np.abs(e)) * 1000) if e.size else None
+
+    ours = pooled("onset")
+    ph = pooled("phyphox")
+    lb = pooled("librosa")
+    print()
+    print(f"median onset error, both shipped files pooled: this detector {ours:.4f} ms (target < 0.1 ms -> "
+          f"{ours / 0.1:.3f} of the budget); phyphox-style {ph:.3f} ms ({ph / ours:.0f}x ours)"
+          + ("" if lb is None else f"; librosa {lb:.3f} ms ({lb / ours:.0f}x ours)"))
+    byname = {(r["file"], r["detector"]): r for r in rows}
+    out = {
+        "median_onset_error_ms": ours,
+        "seconds_per_minute_of_audio": spm,
+        "phyphox_median_onset_error_ms": ph,
+        "librosa_median_onset_error_ms": lb,
+        "fixed_hop_median_onset_error_ms": byname[("drop_test", "fixed hop 23 ms")]["median_onset_error_ms"],
+        "e_error_drop_test": byname[("drop_test", "onset (this course)")]["e_error"],
+        "librosa_e_error_drop_test": byname[("drop_test", "librosa")]["e_error"] if lib is not None else None,
+        "fixed_hop_e_error_drop_test": byname[("drop_test", "fixed hop 23 ms")]["e_error"],
+        "librosa_version": None if lib is None else lib.version,
+        "speed_ratio_to_target": spm / 0.2,
+        "onset_error_ratio_to_target": ours / 0.1,
+    }
+    print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
