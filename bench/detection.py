@@ -1,7 +1,7 @@
 """Benchmark of Chapter 4's impact detector (run: python bench/detection.py).
 
-1. Speed: analysing 60 s of 48 kHz audio (30 synthesized drop tests in a row), best of 5 runs,
-   against the target of 0.2 s.
+1. Speed: reading and analysing a 60 s, 48 kHz, 16-bit WAV (30 synthesized drop tests in a row,
+   written to a temporary folder), best of 5 runs, against the target of 0.2 s.
 2. Accuracy on the shipped synthesized recordings (data/*.wav) against their ground truth:
    median onset error (target < 0.1 ms), missed and extra impacts, error in e, time taken - for
    this detector, the phyphox-style detector, the fixed-hop detector and librosa's onset detector
@@ -92,12 +92,22 @@ def main() -> int:
         imp = A.detect_impacts(rec60)
         A.restitution(imp.times[:7])
         per_run.append(time.perf_counter() - t0)
-    spm = min(per_run)
-    t0 = time.perf_counter()
-    A.load_recording(ROOT / "data" / "drop_test.wav")
-    load_s = time.perf_counter() - t0
-    print(f"speed: 60 s of 48 kHz audio analysed in {spm:.4f} s (best of 5; target 0.2 s -> "
-          f"{spm / 0.2:.2f} of the budget); loading the 1.8 s drop test took {load_s * 1000:.1f} ms")
+    mem = min(per_run)
+    import tempfile
+
+    import soundfile as sf
+
+    with tempfile.TemporaryDirectory() as tmp:
+        wav = Path(tmp) / "minute.wav"
+        sf.write(wav, x, sr, subtype="PCM_16")
+        full = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            A.analyze(wav)  # read the file, detect, estimate e
+            full.append(time.perf_counter() - t0)
+    spm = min(full)
+    print(f"speed: 60 s of 48 kHz audio (16-bit WAV) read and analysed in {spm:.4f} s, best of 5 "
+          f"(target 0.2 s -> {spm / 0.2:.2f} of the budget); detection alone on the samples in memory {mem:.4f} s")
     m60 = A.match_impacts(imp.times, np.concatenate([resolvable(t1) + 2.0 * i for i in range(30)]), 0.003)
     print(f"       on that 60 s file: {len(imp)} impacts, {m60.missed} of the resolvable ones missed, "
           f"median onset error {np.median(np.abs(m60.errors)) * 1e6:.1f} us")

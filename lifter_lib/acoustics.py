@@ -392,12 +392,16 @@ def detect_impacts(rec: Recording, settings: DetectorSettings = DetectorSettings
     # hold-off: loudest first; a candidate within hold_off after an accepted one is its ring/echo
     order = np.argsort(-strength, kind="stable")
     hold = settings.hold_off_s / (hop / sr)
+    after_n = int(np.ceil(hold))          # frames blocked after an accepted impact
+    before_n = int(np.ceil(0.2 * hold))   # ... and a few before it (a pre-echo is not a bounce)
+    blocked = np.zeros(e.size + 1, bool)
     accepted: list[int] = []
     for i in order:
         s = starts[i]
-        if any(0 <= s - starts[a] < hold or 0 <= starts[a] - s < hold * 0.2 for a in accepted):
+        if blocked[s]:
             continue
         accepted.append(i)
+        blocked[max(0, s - before_n + 1): s + after_n] = True
     accepted.sort(key=lambda i: starts[i])
     starts_ok = starts[accepted]
 
@@ -673,35 +677,53 @@ def fit_log_intervals(intervals) -> tuple[float, tuple[float, float]]:
     return float(np.exp(b)), (float(np.exp(b - tq * se)), float(np.exp(b + tq * se)))
 
 
-def bouncing_run(times, min_ratio: float = 0.2, max_ratio: float = 1.02) -> int:
+def bouncing_run(times, min_ratio: float = 0.2, max_ratio: float = 1.02, rel_tol: float = 0.1,
+                 min_interval: float = 0.0) -> int:
     """How many of the leading impacts form one decaying bounce sequence.
 
-    The run ends before the first interval ratio T(k+1)/T(k) outside [min_ratio, max_ratio]:
-    on a plate at rest a ratio above 1 is impossible (beyond timing noise), and far below e it
-    means a missed or doubled impact; in the final chatter, when intervals approach the
-    hold-off, both happen. Returns the number of impacts to keep (>= 2 when 2 are given).
+    The run ends before the first interval ratio r(k) = T(k+1)/T(k) that is outside
+    [min_ratio, max_ratio] or, once two ratios are known, further than ``rel_tol`` (relative)
+    from the median of the ratios before it. On a plate at rest a ratio above 1 is impossible
+    (beyond timing noise); a ratio far from the previous ones means a missed or doubled impact.
+    That is what happens in the final chatter, when an interval gets shorter than the hold-off:
+    the hidden impact merges two intervals, and the merged one is e(1 + e) times the previous
+    (below 1 when e < 0.62, so the range check alone cannot see it). The run also ends before
+    the first interval shorter than ``min_interval``: near the hold-off an echo and the next
+    bounce can no longer be told apart. Returns the number of impacts to keep.
     """
     t = np.asarray(times, dtype=float)
+    T = np.diff(t)
+    short = np.flatnonzero(T < min_interval)
+    if short.size:
+        t = t[: short[0] + 1]
+        T = T[: short[0]]
     if t.size < 3:
         return int(t.size)
-    T = np.diff(t)
     r = T[1:] / T[:-1]
-    bad = np.flatnonzero((r < min_ratio) | (r > max_ratio))
-    return int(t.size if bad.size == 0 else bad[0] + 2)
+    for k, rk in enumerate(r):
+        off = rk < min_ratio or rk > max_ratio
+        if k >= 2:
+            ref = float(np.median(r[:k]))
+            off = off or abs(rk - ref) > rel_tol * ref
+        if off:
+            return k + 2
+    return int(t.size)
 
 
-def restitution(times, ball: Ball = Ball(), g: float = G, trim: bool = True) -> Restitution:
+def restitution(times, ball: Ball = Ball(), g: float = G, trim: bool = True,
+                min_interval: float = 1.2 * DetectorSettings().hold_off_s) -> Restitution:
     """e, heights and drop height from impact times [s] (a drop test on a plate at rest).
 
-    With ``trim`` only the leading decaying run is used (:func:`bouncing_run`); ``n_used`` in the
-    result says how many impacts that is.
+    With ``trim`` only the leading decaying run is used (:func:`bouncing_run`, intervals of at
+    least ``min_interval``, by default 1.2 times the detector's default hold-off); ``n_used`` in
+    the result says how many impacts that is.
     """
     t = np.asarray(times, dtype=float)
     require(t.ndim == 1, "impact times must be a 1-D sequence")
     require(bool(np.all(np.isfinite(t))), "impact times must be finite")
     require(bool(np.all(np.diff(t) > 0)), "impact times must increase")
     if trim:
-        t = t[: bouncing_run(t)]
+        t = t[: bouncing_run(t, min_interval=min_interval)]
     require(t.size >= 4, f"estimating e needs at least 4 impacts (3 intervals) in one decaying run, got {t.size}")
     T = np.diff(t)
     g = require_positive("g", g)
@@ -817,12 +839,13 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
     imp = require_impacts(detect_impacts(rec, settings), rec.name)
     if len(imp) < 4:
         return Analysis(rec, imp, None, f"only {len(imp)} impact(s): e needs at least 4")
-    n = bouncing_run(imp.times)
+    min_iv = 1.2 * settings.hold_off_s
+    n = bouncing_run(imp.times, min_interval=min_iv)
     if n < 4:
         return Analysis(rec, imp, None,
                         f"the intervals do not shrink like a drop test's for 4 impacts in a row (run of {n}): "
                         "is the plate moving?")
-    return Analysis(rec, imp, restitution(imp.times, ball))
+    return Analysis(rec, imp, restitution(imp.times, ball, min_interval=min_iv))
 
 
 __all__ = [

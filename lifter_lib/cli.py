@@ -51,8 +51,8 @@ def _format_analysis(a) -> str:
         lines.append(f"restitution: not estimated ({a.message})")
         return "\n".join(lines)
     if r.n_used < len(imp):
-        lines.append(f"impacts {r.n_used} and later are not used: the interval ratio leaves "
-                     f"0.2 .. 1.02 there (missed or doubled bounces in the final chatter)")
+        lines.append(f"impacts {r.n_used} and later are not used: there an interval is under 1.2 hold-offs, "
+                     f"or the ratio leaves 0.2 .. 1.02 or jumps by 10 % (the final chatter)")
     lines += [
         f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
         f"regression of log T on k over the first {r.n_used} impacts)",

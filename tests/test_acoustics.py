@@ -400,20 +400,24 @@ def test_cli_json_and_table(tmp_path):
     assert t.returncode == 0 and "impacts" in t.stdout and "not estimated" in t.stdout
 
 
-def test_cli_plot_never_overwrites(tmp_path):
+def test_cli_plot_never_overwrites(tmp_path, capsys):
+    from lifter_lib.cli import main
+
     out = tmp_path / "fig.png"
     p = _cli("analyze", str(DATA / "drop_test.wav"), "--plot", str(out), cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert out.stat().st_size > 10_000
     before = out.read_bytes()
-    p = _cli("analyze", str(DATA / "drop_test.wav"), "--plot", str(out), cwd=tmp_path)
-    assert p.returncode == 2 and "--force" in p.stderr and out.read_bytes() == before
-    p = _cli("analyze", str(DATA / "drop_test.wav"), "--plot", str(out), "--force", cwd=tmp_path)
-    assert p.returncode == 0
+    assert main(["analyze", str(DATA / "drop_test.wav"), "--plot", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err and out.read_bytes() == before
+    assert main(["analyze", str(DATA / "drop_test.wav"), "--plot", str(out), "--force"]) == 0
     assert sorted(x.name for x in tmp_path.iterdir()) == ["fig.png"]  # nothing else written
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
 
 
-def test_cli_bad_input_one_line(tmp_path):
+def test_cli_bad_input_one_line(tmp_path, capsys):
     (tmp_path / "junk.wav").write_bytes(bytes(range(256)) * 40)
     (tmp_path / "empty.ogg").write_bytes(b"")
     bad = [
@@ -425,12 +429,18 @@ def test_cli_bad_input_one_line(tmp_path):
         (["analyze", str(DATA / "drop_test.wav"), "--plot", str(tmp_path / "no" / "f.png")], "does not exist"),
         (["analyze"], "required"),
     ]
+    from lifter_lib.cli import main
+
     for args, msg in bad:
-        p = _cli(*args)
-        assert p.returncode == 2, args
-        assert msg in p.stderr, (args, p.stderr)
-        assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr, p.stderr
-        assert p.stdout == ""
+        assert main(args) == 2, args
+        out, err = capsys.readouterr()
+        assert msg in err, (args, err)
+        assert err.count("\n") == 1 and "Traceback" not in err, err
+        assert out == ""
+    # and in a fresh interpreter, for a file of random bytes with a WAV name
+    (tmp_path / "noise.wav").write_bytes(np.random.default_rng(0).bytes(5000))
+    p = _cli("analyze", str(tmp_path / "noise.wav"))
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
 
 
 # ----- report, checks, widgets, notebook -------------------------------------------------------
@@ -500,3 +510,18 @@ def test_notebook_is_clean_and_navigates():
                 assert "### BEGIN SOLUTION" in src and "checks." in src.split("### END SOLUTION")[1]
     text = " ".join(c.source for c in nb.cells)
     assert "synthesized" in text.lower()
+
+
+@settings(max_examples=12, deadline=None)
+@given(e=st.floats(0.45, 0.85), h0=st.floats(0.1, 0.6), seed=st.integers(0, 10_000),
+       sr=st.sampled_from([16_000, 44_100, 48_000, 96_000]))
+def test_detector_recovers_e_on_random_drops(e, h0, seed, sr):
+    t, v = S.drop_impacts(h0, e)
+    x = S.render(t, v, sr, duration=float(t[-1]) + 0.1, seed=seed)
+    imp = A.detect_impacts(A.load_recording(x, sr))
+    tr = _resolvable(t)
+    m = A.match_impacts(imp.times, tr, 0.003)
+    assert m.missed == 0 and np.median(np.abs(m.errors)) < 1e-4
+    if tr.size >= 4:
+        r = A.restitution(imp.times)
+        assert r.drag_corrected == pytest.approx(e, abs=0.005)
