@@ -345,7 +345,8 @@ def test_drag_correction_recovers_e(e, h0, cd):
     t, _ = S.drop_impacts(h0, e, ball, min_interval=0.02, max_impacts=10)
     if t.size < 4:
         return
-    r = A.restitution(t, ball)
+    r = A.restitution(t, ball, min_interval=0.0)
+    assert r.n_used == t.size
     assert r.drag_corrected == pytest.approx(e, abs=1e-6)
     assert r.drag_drop_height_m == pytest.approx(h0, rel=1e-5)
     assert r.estimate <= e + 1e-9  # ignoring drag can only make e look smaller
