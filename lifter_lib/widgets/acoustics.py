@@ -108,14 +108,21 @@ def detector_explorer(rec: A.Recording, truth=None):
         plot_signal(rec, imp, truth=truth, ax=ax)
         line = f"{len(imp)} impacts detected"
         if truth is not None:
-            m = A.match_impacts(imp.times, truth, 0.003)
-            line += f"; of {truth.size} true impacts {m.missed} missed, {m.extra} extra (echoes or noise)"
+            # true impacts before the final chatter (all intervals >= 25 ms) must be found
+            short = np.flatnonzero(np.diff(truth) < 0.025)
+            lead = truth if short.size == 0 else truth[: short[0] + 1]
+            found = imp.times[imp.times < lead[-1] + 0.012]
+            m = A.match_impacts(found, lead, 0.003)
+            line += (f"; of the {lead.size} true impacts before the final chatter {m.missed} missed, "
+                     f"{m.extra} extra detections (echoes or noise) among them")
         print(line)
-        try:
-            r = A.restitution(imp.times, trim=False)
-            print(f"e from all detected intervals = {r.estimate:.4f} (95 % {r.ci95[0]:.4f} .. {r.ci95[1]:.4f})")
-        except LifterError as exc:
-            print(f"e: {exc}")
+        for label, trim in [("the leading decaying run", True), ("all detected intervals", False)]:
+            try:
+                r = A.restitution(imp.times, trim=trim)
+                print(f"e from {label} ({r.n_used} impacts) = {r.estimate:.4f} "
+                      f"(95 % {r.ci95[0]:.4f} .. {r.ci95[1]:.4f})")
+            except LifterError as exc:
+                print(f"e from {label}: {exc}")
         plt.show()
 
     return W.interactive(
