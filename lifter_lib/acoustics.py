@@ -68,6 +68,12 @@ class Recording:
 
 _CHANNEL_NAMES = {"left": 0, "right": 1}
 
+#: step between adjacent sample values (full scale 1) of the integer encodings; mu-law and A-law
+#: are companded, their step near zero is ~2**-13 and ~2**-12, the coarse end matters for noise
+_QUANTUM = {"PCM_S8": 2.0**-7, "PCM_U8": 2.0**-7, "int8": 2.0**-7, "uint8": 2.0**-7,
+            "ULAW": 2.0**-13, "ALAW": 2.0**-12, "PCM_16": 2.0**-15, "int16": 2.0**-15,
+            "PCM_24": 2.0**-23, "PCM_32": 2.0**-31, "int32": 2.0**-31}
+
 
 def _band_sos(sample_rate: float, low_hz: float, high_hz: float, order: int = 2):
     high = min(high_hz, 0.45 * sample_rate)
@@ -129,6 +135,7 @@ def load_recording(source, sample_rate: float | None = None, channel: int | str 
         if np.issubdtype(np.asarray(source).dtype, np.integer):
             info = np.iinfo(np.asarray(source).dtype)
             data = data / max(abs(info.min), info.max)
+            subtype = str(np.asarray(source).dtype)
         label = name or "array"
         sr = int(sr)
     else:
@@ -316,6 +323,8 @@ def envelope(rec: Recording, settings: DetectorSettings = DetectorSettings()) ->
     centres = (np.arange(nb) + 0.5) * blk
     floor = np.interp(np.arange(e.size), centres, q)
     floor = np.maximum(floor, 1e-14 + 1e-9 * e.max())
+    # never below the quantisation noise of the encoding (8-bit files have flat stretches)
+    floor = np.maximum(floor, _QUANTUM.get(rec.subtype, 0.0) ** 2 / 12)
     # a block that is mostly impacts (short recordings) must not raise the floor: cap at the median
     floor = np.minimum(floor, np.median(e) + 1e-14)
     thr = np.maximum(floor * 10 ** (settings.threshold_db / 10), e.max() * 10 ** (settings.relative_db / 10))
@@ -323,11 +332,13 @@ def envelope(rec: Recording, settings: DetectorSettings = DetectorSettings()) ->
     return Envelope(t, e, floor, thr)
 
 
-def _aic_onset(w: np.ndarray) -> float:
+def _aic_onset(w: np.ndarray, var_floor: float = 0.0) -> float:
     """Change-point of variance in ``w`` (Akaike picker), with parabolic sub-sample refinement.
 
     AIC(k) = k log var(w[:k]) + (n - k) log var(w[k:]); its minimum is the sample where the
-    signal's energy changes. Returns a fractional sample index.
+    signal's energy changes. Variances are floored at ``var_floor`` (the quantisation noise),
+    so a lone quantisation step in a flat stretch is not taken for an onset. Returns a
+    fractional sample index.
     """
     n = w.size
     c1 = np.cumsum(w)
@@ -338,7 +349,7 @@ def _aic_onset(w: np.ndarray) -> float:
     n2 = n - k
     m2 = (c1[-1] - c1[k - 1]) / n2
     v2 = (c2[-1] - c2[k - 1]) / n2 - m2 * m2
-    tiny = 1e-30 + 1e-12 * v2.max()
+    tiny = max(1e-30 + 1e-12 * v2.max(), var_floor)
     aic = k * np.log(np.maximum(v1, tiny)) + n2 * np.log(np.maximum(v2, tiny))
     j = int(np.argmin(aic))
     frac = 0.0
@@ -411,6 +422,10 @@ def detect_impacts(rec: Recording, settings: DetectorSettings = DetectorSettings
     times, amps, snr, conf = [], [], [], []
     prev_end = 0
     smooth = max(1, int(round(sr / 24_000)))
+    # a flat stretch of an 8-bit file must not look infinitely quiet to the AIC picker: floor the
+    # variance at 1/64 of that of a difference of two roundings, q^2/6 (chosen on synthesized
+    # 8-bit files: 1/16 to 1/64 work, 1 and 1/4 lose quiet bounces)
+    var_floor = _QUANTUM.get(rec.subtype, 0.0) ** 2 / 6 / 64
     for s in starts_ok:
         centre = s * hop
         a0 = max(prev_end, centre - pre, 0)
@@ -425,7 +440,7 @@ def detect_impacts(rec: Recording, settings: DetectorSettings = DetectorSettings
             d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
         # the AIC window ends just after the burst's first big peak: its rising edge is the change
         top = int(np.argmax(np.abs(d)))
-        k = _aic_onset(d[: top + 3]) if top + 3 >= 8 else float(top)
+        k = _aic_onset(d[: top + 3], var_floor) if top + 3 >= 8 else float(top)
         onset = a0 + k + 1.0
         ki = int(k)
         noise = d[: max(ki, 2)]

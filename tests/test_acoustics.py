@@ -58,8 +58,10 @@ def drop48():
 # ----- loading: every encoding and rate -------------------------------------------------------
 ENCODINGS = [
     ("WAV", "PCM_U8", 3e-4), ("WAV", "PCM_16", 1e-4), ("WAV", "PCM_24", 1e-4), ("WAV", "PCM_32", 1e-4),
-    ("WAV", "FLOAT", 1e-4), ("WAV", "DOUBLE", 1e-4), ("FLAC", "PCM_16", 1e-4), ("FLAC", "PCM_24", 1e-4),
-    ("OGG", "VORBIS", None),
+    ("WAV", "FLOAT", 1e-4), ("WAV", "DOUBLE", 1e-4), ("WAV", "ULAW", 1e-4), ("WAV", "ALAW", 1e-4),
+    ("WAV", "IMA_ADPCM", 1e-4), ("WAV", "MS_ADPCM", 1e-4), ("FLAC", "PCM_S8", 1e-4), ("FLAC", "PCM_16", 1e-4),
+    ("FLAC", "PCM_24", 1e-4), ("AIFF", "PCM_16", 1e-4), ("AIFF", "FLOAT", 1e-4), ("OGG", "VORBIS", None),
+    ("OGG", "OPUS", None),
 ]
 
 
