@@ -423,7 +423,12 @@ def test_cli_plot_never_overwrites(tmp_path, capsys):
 def test_cli_bad_input_one_line(tmp_path, capsys):
     (tmp_path / "junk.wav").write_bytes(bytes(range(256)) * 40)
     (tmp_path / "empty.ogg").write_bytes(b"")
+    rng = np.random.default_rng(2)
+    sf.write(tmp_path / "hiss.flac", 0.01 * rng.standard_normal(48_000), 48_000, subtype="PCM_16")
+    sf.write(tmp_path / "silent.wav", np.zeros(48_000), 48_000, subtype="PCM_16")
     bad = [
+        (["analyze", str(tmp_path / "hiss.flac")], "holds no impacts"),
+        (["analyze", str(tmp_path / "silent.wav"), "--json"], "silent"),
         (["analyze", str(tmp_path / "missing.wav")], "does not exist"),
         (["analyze", str(tmp_path / "junk.wav")], "not an audio file"),
         (["analyze", str(tmp_path / "empty.ogg")], "empty"),
