@@ -284,10 +284,13 @@ def test_real_recording():
     assert np.all(np.diff(span) > 0.03)
     m = A.match_impacts(imp.times, marks, 0.005)
     assert m.missed == 0
-    # the onset precedes the author's hand mark (1 ms resolution, placed on the burst): the
-    # marks lie 0.4-4.3 ms after the first sound; the median is 1.5 ms
+    # The onset precedes the author's hand mark (1 ms resolution, placed by eye on the burst):
+    # the marks lie 0.43-4.29 ms after the detected onset (median 1.9 ms), and even the burst's
+    # energy peak is up to 2.9 ms before some marks. So the marks cannot check microseconds;
+    # 15 of the 30 are within 2 ms of the onset. What is asserted: every mark lies inside the
+    # burst that starts at its onset (0-4.5 ms after it).
     assert np.all(m.errors < 0) and np.all(m.errors > -0.0045)
-    assert np.sum(np.abs(m.errors) <= 0.002) >= 14
+    assert np.sum(np.abs(m.errors) <= 0.002) >= 15
     r = A.restitution(imp.times)
     assert 0.93 <= r.estimate <= 0.96
     assert r.ci95[0] < r.estimate < r.ci95[1]
