@@ -13,7 +13,8 @@ collision coefficient e = 0.65. This module turns that into a measurement:
 * :func:`restitution` estimates e from successive intervals. With the plate at rest and no drag
   a bounce of launch speed v flies T = 2 v / g and the next launch speed is e v, so
   T(k+1) = e T(k) and log T(k) = log T(0) + k log e (a straight line); the apex above the plate
-  is g T^2 / 8. :class:`Ball` adds quadratic air drag and gives a drag-corrected e.
+  is g T^2 / 8, the inverse of Eq. 16 (T = 2 sqrt(2 g H) / g). :class:`Ball` adds quadratic air
+  drag and gives a drag-corrected e.
 * :func:`detect_phyphox` and :func:`detect_fixed_hop` are the comparison detectors of the
   chapter (a phone app's peak-per-buffer detector, and a frame-based onset detector).
 
