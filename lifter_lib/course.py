@@ -16,6 +16,7 @@ CHAPTERS: list[tuple[str, str, str]] = [
      "Section 3.1, Eqs. 2-8"),
     ("03-receding-horizon.ipynb", "The shrinking-horizon receding horizon control",
      "Sections 3.1-3.3, Eq. 9 (both), Figs. 5-7"),
+    ("04-listening-to-the-ball.ipynb", "Listening to the ball", "Section 2.1, Fig. 2 (e = 0.65)"),
     ("05-ball-and-plate.ipynb", "Ball and plate: bouncing and open control",
      "Sections 2.2 and 4, Eqs. 11-16, Figs. 3-4"),
     ("06-controller-1-and-lifting.ipynb", "Controller 1 and lifting the ball",
