@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from lifter_lib.acoustics import Ball
+from lifter_lib.ball import Ball
 from lifter_lib.kinematics import Linkage
 from lifter_lib.synth import PlateSound, drop_impacts, render
 
@@ -35,7 +35,7 @@ def _write(out: Path, stem: str, samples: np.ndarray, truth: dict) -> list[Path]
 
 def drop_test(out: Path) -> list[Path]:
     """Fig. 2: a ball released from 0.30 m onto the plate at rest, e = 0.65, with air drag."""
-    seed, e, h0, ball, sound = 2005, 0.65, 0.30, Ball(), PlateSound()
+    seed, e, h0, ball, sound = 2005, 0.65, 0.30, Ball(drag=True), PlateSound()
     times, speeds = drop_impacts(h0, e, ball, release_time=0.2)
     x = render(times, speeds, SAMPLE_RATE, duration=1.8, seed=seed, sound=sound)
     truth = {

@@ -33,6 +33,7 @@ import numpy as np
 from scipy import signal as sps
 from scipy import stats
 
+from .ball import Ball
 from .errors import LifterError, require, require_finite, require_positive
 
 G = 9.81  #: gravity [m/s^2] used throughout the course
@@ -559,89 +560,8 @@ def detect_fixed_hop(rec: Recording, settings: FixedHopSettings = FixedHopSettin
 # =============================================================================================
 # Restitution, heights, drag
 # =============================================================================================
-@dataclass(frozen=True)
-class Ball:
-    """A ping-pong ball in air with quadratic drag F = 1/2 rho C_d A v^2 (ITTF ball: 2.7 g, 40 mm).
-
-    ``drag_coefficient`` 0.47 is the textbook value for a smooth sphere at Reynolds numbers
-    1e4 to 2e5 (a ball at 1-9 m/s has Re ≈ 3e3 to 2.4e4); it is a stated assumption.
-    """
-
-    mass: float = 0.0027
-    diameter: float = 0.040
-    drag_coefficient: float = 0.47
-    air_density: float = 1.204
-    g: float = G
-
-    def __post_init__(self):
-        for n in ("mass", "diameter", "air_density", "g"):
-            object.__setattr__(self, n, require_positive(f"Ball.{n}", getattr(self, n)))
-        object.__setattr__(self, "drag_coefficient",
-                           require_finite("Ball.drag_coefficient", self.drag_coefficient))
-        require(self.drag_coefficient >= 0, "Ball.drag_coefficient must be >= 0")
-
-    @property
-    def k(self) -> float:
-        """Drag per unit mass and speed squared, rho C_d A / (2 m) [1/m]."""
-        return self.air_density * self.drag_coefficient * math.pi * self.diameter**2 / 4 / (2 * self.mass)
-
-    @property
-    def terminal_speed(self) -> float:
-        """sqrt(g / k) [m/s] (infinite without drag)."""
-        return math.inf if self.k < 1e-12 else math.sqrt(self.g / self.k)
-
-    # The closed forms below solve dv/dt = -g - k v|v|.
-    def rise(self, v0):
-        """Time to the apex and apex height for launch speed v0 (up): (t_up, H)."""
-        v0 = np.asarray(v0, dtype=float)
-        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
-            return v0 / self.g, v0**2 / (2 * self.g)
-        vt = self.terminal_speed
-        return (vt / self.g) * np.arctan(v0 / vt), vt**2 / (2 * self.g) * np.log1p((v0 / vt) ** 2)
-
-    def fall(self, H):
-        """Time to fall height H from rest and the landing speed: (t_down, v_land)."""
-        H = np.asarray(H, dtype=float)
-        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
-            return np.sqrt(2 * H / self.g), np.sqrt(2 * self.g * H)
-        vt = self.terminal_speed
-        u = np.minimum(self.g * H / vt**2, 350.0)
-        t = (vt / self.g) * np.arcsinh(np.sqrt(np.expm1(2 * u)))  # arccosh(exp(u)), stable for small u
-        return t, vt * np.tanh(self.g * t / vt)
-
-    def flight(self, v0):
-        """Flight time up and back to the launch level, and the landing speed, for launch speed v0."""
-        t_up, H = self.rise(v0)
-        t_down, v_land = self.fall(H)
-        return t_up + t_down, v_land
-
-    def launch_speed(self, T):
-        """Launch speed whose flight lasts T [s] (inverse of :meth:`flight`, by bisection)."""
-        T = np.asarray(T, dtype=float)
-        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
-            return self.g * T / 2
-        lo = np.zeros_like(T)
-        hi = np.full_like(T, 1.0)
-        for _ in range(60):  # grow the bracket until it holds T
-            short = self.flight(hi)[0] < T
-            if not short.any():
-                break
-            hi = np.where(short, hi * 2, hi)
-        for _ in range(64):
-            mid = 0.5 * (lo + hi)
-            longer = self.flight(mid)[0] > T
-            hi = np.where(longer, mid, hi)
-            lo = np.where(longer, lo, mid)
-        return 0.5 * (lo + hi)
-
-    def height_from_landing_speed(self, v):
-        """Drop height from rest that lands at speed v."""
-        v = np.asarray(v, dtype=float)
-        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
-            return v**2 / (2 * self.g)
-        vt = self.terminal_speed
-        require(bool(np.all(v < vt)), f"a landing speed of {np.max(v):.3g} m/s exceeds the terminal speed {vt:.3g} m/s")
-        return -(vt**2) / (2 * self.g) * np.log1p(-((v / vt) ** 2))
+#: The drop-test ball: a ping-pong ball with quadratic air drag (lifter_lib.ball.Ball defaults).
+BALL_IN_AIR = Ball(drag=True)
 
 
 @dataclass(frozen=True)
@@ -726,7 +646,7 @@ def bouncing_run(times, min_ratio: float = 0.2, max_ratio: float = 1.02, rel_tol
     return int(t.size)
 
 
-def restitution(times, ball: Ball = Ball(), g: float = G, trim: bool = True,
+def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True,
                 min_interval: float = 1.2 * DetectorSettings().hold_off_s) -> Restitution:
     """e, heights and drop height from impact times [s] (a drop test on a plate at rest).
 
@@ -748,8 +668,8 @@ def restitution(times, ball: Ball = Ball(), g: float = G, trim: bool = True,
     heights = g * T**2 / 8
     drop = float(g * T[0] ** 2 / (8 * est**2))
     # with drag: launch speed of each flight from its duration, landing speed from the launch
-    v_up = ball.launch_speed(T)
-    _, v_down = ball.flight(v_up)
+    v_up = ball.launch_speed_for_round_trip(T)
+    _, v_down = ball.round_trip(v_up)
     e_k = v_up[1:] / v_down[:-1]
     le = np.log(e_k)
     m = float(le.mean())
@@ -829,7 +749,7 @@ class Analysis:
                 "drag_corrected": r.drag_corrected,
                 "drag_corrected_ci95": list(r.drag_ci95),
                 "drag_bias": r.drag_bias,
-                "drag_coefficient": r.ball.drag_coefficient,
+                "drag_coefficient": r.ball.cd,
                 "impacts_used": r.n_used,
             }
             d["heights_m"] = r.heights_m.tolist()
@@ -845,7 +765,7 @@ class Analysis:
 
 
 def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings = DetectorSettings(),
-            ball: Ball = Ball()) -> Analysis:
+            ball: Ball = BALL_IN_AIR) -> Analysis:
     """Load, detect and estimate: the whole pipeline the CLI, the notebook and the widget share.
 
     Raises :class:`LifterError` for a bad file or one without impacts. With fewer than 4

@@ -45,8 +45,8 @@ class Ball:
 
     mass     : [kg] (2.7 g)
     diameter : [m] (40 mm)
-    cd       : drag coefficient of a sphere (0.47)
-    rho      : air density [kg/m^3]
+    cd       : drag coefficient of a smooth sphere at Re 1e3-2e5 (0.47, a stated assumption)
+    rho      : air density [kg/m^3] (dry air at 20 °C)
     drag     : include quadratic air drag in the flight (the paper's model has none: False)
     g        : gravity [m/s^2]
     """
@@ -54,13 +54,16 @@ class Ball:
     mass: float = 0.0027
     diameter: float = 0.040
     cd: float = 0.47
-    rho: float = 1.2
+    rho: float = 1.204
     drag: bool = False
     g: float = G
 
     def __post_init__(self):
-        for name in ("mass", "diameter", "cd", "rho", "g"):
+        for name in ("mass", "diameter", "rho", "g"):
             object.__setattr__(self, name, require_positive(f"Ball.{name}", getattr(self, name)))
+        cd = require_finite("Ball.cd", self.cd)
+        require(cd >= 0, f"Ball.cd (drag coefficient) must be >= 0, got {cd}")
+        object.__setattr__(self, "cd", cd)
         require(isinstance(self.drag, (bool, np.bool_)), f"Ball.drag must be True or False, got {self.drag!r}")
         object.__setattr__(self, "drag", bool(self.drag))
 
@@ -138,6 +141,60 @@ class Ball:
             return v0 / self.g
         vt = self.terminal_speed
         return vt * math.atan(v0 / vt) / self.g
+
+    # ----- the drop test (Chapter 4): flights from one level back to the same level ----------
+    # Closed forms of dv/dt = -g - k v|v| (k = 0 without drag).
+    def rise(self, v0):
+        """Time to the apex and apex height for launch speed v0 (up): (t_up, H)."""
+        v0 = np.asarray(v0, dtype=float)
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
+            return v0 / self.g, v0**2 / (2 * self.g)
+        vt = self.terminal_speed
+        return (vt / self.g) * np.arctan(v0 / vt), vt**2 / (2 * self.g) * np.log1p((v0 / vt) ** 2)
+
+    def fall(self, H):
+        """Time to fall height H from rest and the landing speed: (t_down, v_land)."""
+        H = np.asarray(H, dtype=float)
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
+            return np.sqrt(2 * H / self.g), np.sqrt(2 * self.g * H)
+        vt = self.terminal_speed
+        u = np.minimum(self.g * H / vt**2, 350.0)
+        t = (vt / self.g) * np.arcsinh(np.sqrt(np.expm1(2 * u)))  # arccosh(exp(u)), stable for small u
+        return t, vt * np.tanh(self.g * t / vt)
+
+    def round_trip(self, v0):
+        """Flight time up and back to the launch level, and the landing speed, for launch speed v0."""
+        t_up, H = self.rise(v0)
+        t_down, v_land = self.fall(H)
+        return t_up + t_down, v_land
+
+    def launch_speed_for_round_trip(self, T):
+        """Launch speed whose round trip lasts T [s] (inverse of :meth:`round_trip`, by bisection)."""
+        T = np.asarray(T, dtype=float)
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
+            return self.g * T / 2
+        lo = np.zeros_like(T)
+        hi = np.full_like(T, 1.0)
+        for _ in range(60):  # grow the bracket until it holds T
+            short = self.round_trip(hi)[0] < T
+            if not short.any():
+                break
+            hi = np.where(short, hi * 2, hi)
+        for _ in range(64):
+            mid = 0.5 * (lo + hi)
+            longer = self.round_trip(mid)[0] > T
+            hi = np.where(longer, mid, hi)
+            lo = np.where(longer, lo, mid)
+        return 0.5 * (lo + hi)
+
+    def height_from_landing_speed(self, v):
+        """Drop height from rest that lands at speed v."""
+        v = np.asarray(v, dtype=float)
+        if self.k < 1e-12:  # negligible drag (terminal speed above 3000 km/s)
+            return v**2 / (2 * self.g)
+        vt = self.terminal_speed
+        require(bool(np.all(v < vt)), f"a landing speed of {np.max(v):.3g} m/s exceeds the terminal speed {vt:.3g} m/s")
+        return -(vt**2) / (2 * self.g) * np.log1p(-((v / vt) ** 2))
 
 
 def _log_cosh(x: float) -> float:

@@ -56,7 +56,7 @@ def _format_analysis(a) -> str:
     lines += [
         f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
         f"regression of log T on k over the first {r.n_used} impacts)",
-        f"with air drag (C_d = {r.ball.drag_coefficient:g}): e = {r.drag_corrected:.4f} "
+        f"with air drag (C_d = {r.ball.cd:g}): e = {r.drag_corrected:.4f} "
         f"(95 % {r.drag_ci95[0]:.4f} .. {r.drag_ci95[1]:.4f}); ignoring drag shifts e by {r.drag_bias:+.4f}",
         "apex heights g T^2/8 [m]: " + ", ".join(f"{h:.4f}" for h in r.heights_m),
         f"drop height: {r.drop_height_m:.4f} m (no drag), {r.drag_drop_height_m:.4f} m (with drag)",

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .acoustics import Ball
+from .ball import Ball
 from .errors import LifterError, require, require_finite, require_positive
 
 
@@ -71,10 +71,10 @@ def drop_impacts(drop_height: float, e: float, ball: Ball | None = None, release
     """Impact times [s] and impact speeds [m/s] of a ball dropped on a plate at rest.
 
     Released from rest at ``release_time`` from ``drop_height`` above the plate; with drag
-    (Ball.fall) it lands, leaves at e times the landing speed, flies up and down (Ball.flight)
+    (Ball.fall) it lands, leaves at e times the landing speed, flies up and down (Ball.round_trip)
     and so on, until the next interval would be shorter than ``min_interval``.
     """
-    ball = ball or Ball()
+    ball = ball or Ball(drag=True)
     h = require_positive("drop_height", drop_height)
     e = require_finite("e", e)
     require(0 < e < 1, f"e must be in (0, 1), got {e}")
@@ -82,7 +82,7 @@ def drop_impacts(drop_height: float, e: float, ball: Ball | None = None, release
     times = [release_time + float(t_fall)]
     speeds = [float(v)]
     while len(times) < max_impacts:
-        T, v_land = ball.flight(e * speeds[-1])
+        T, v_land = ball.round_trip(e * speeds[-1])
         if T < min_interval:
             break
         times.append(times[-1] + float(T))

@@ -20,6 +20,7 @@ from scipy.integrate import solve_ivp
 from lifter_lib import LifterError
 from lifter_lib import acoustics as A
 from lifter_lib import synth as S
+from lifter_lib.ball import Ball
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data"
@@ -217,8 +218,8 @@ def test_settings_validate():
         A.DetectorSettings(noise_quantile=1.5)
     with pytest.raises(LifterError):
         A.PhyphoxSettings(buffer=3)
-    with pytest.raises(LifterError, match="drag_coefficient"):
-        A.Ball(drag_coefficient=-1)
+    with pytest.raises(LifterError, match="Ball.cd"):
+        Ball(cd=-1)
 
 
 # ----- detection against ground truth ----------------------------------------------------------
@@ -303,7 +304,7 @@ def test_real_recording():
 def test_geometric_intervals_give_e_exactly():
     T = 0.4 * 0.7 ** np.arange(8)
     t = np.concatenate([[0.3], 0.3 + np.cumsum(T)])
-    r = A.restitution(t, A.Ball(drag_coefficient=0.0))
+    r = A.restitution(t, Ball(drag=False))
     assert r.estimate == pytest.approx(0.7, abs=1e-12)
     assert r.ci95[0] == pytest.approx(0.7, abs=1e-9) and r.ci95[1] == pytest.approx(0.7, abs=1e-9)
     assert np.allclose(r.ratios, 0.7)
@@ -335,18 +336,18 @@ def _integrate(ball, v0):
 
 @pytest.mark.parametrize("v0", [0.3, 1.5, 4.0, 9.0])
 def test_drag_flight_matches_numerical_integration(v0):
-    b = A.Ball()
-    T, v = b.flight(v0)
+    b = Ball(drag=True)
+    T, v = b.round_trip(v0)
     Tn, vn = _integrate(b, v0)
     assert T == pytest.approx(Tn, rel=1e-7) and v == pytest.approx(vn, rel=1e-7)
-    assert b.launch_speed(T) == pytest.approx(v0, rel=1e-9)
+    assert b.launch_speed_for_round_trip(T) == pytest.approx(v0, rel=1e-9)
     assert 8.0 < b.terminal_speed < 9.2
 
 
 @settings(max_examples=25, deadline=None)
 @given(e=st.floats(0.3, 0.95), h0=st.floats(0.05, 1.5), cd=st.floats(0.0, 0.6))
 def test_drag_correction_recovers_e(e, h0, cd):
-    ball = A.Ball(drag_coefficient=cd)
+    ball = Ball(cd=cd, drag=True)
     t, _ = S.drop_impacts(h0, e, ball, min_interval=0.02, max_impacts=10)
     if t.size < 4:
         return

@@ -77,7 +77,7 @@ def plot_heights(res, ax=None):
     ax = _ax(ax, (5, 3.2))
     k = np.arange(res.heights_m.size)
     ax.bar(k - 0.2, res.heights_m * 100, width=0.4, label="g T²/8 (no drag)")
-    ax.bar(k + 0.2, res.drag_heights_m * 100, width=0.4, label=f"with drag (C_d = {res.ball.drag_coefficient:g})")
+    ax.bar(k + 0.2, res.drag_heights_m * 100, width=0.4, label=f"with drag (C_d = {res.ball.cd:g})")
     ax.set_xlabel("bounce k")
     ax.set_ylabel("apex height [cm]")
     ax.legend(fontsize=8)
