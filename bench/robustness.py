@@ -67,7 +67,7 @@ def main(argv=None) -> int:
 
     def compare(results, idx):
         d, same = [], 0
-        for i, r in zip(idx, results):
+        for i, r in zip(idx, results, strict=False):
             c = B.collisions(int(i))
             same += int((r.status == "lost") == bool(B.lost[i]))
             if r.status == "lifting" and not B.lost[i] and len(c) == len(r.collisions):

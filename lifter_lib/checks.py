@@ -121,3 +121,25 @@ def ex6_time_loop_gain(units, answer) -> CheckResult:
     return close_to(answer, expected, rel=2e-3, what=f"the loop gain ({units} units)",
                     hint="Chain: e_T -> speed target -> plate speed (dY/dtheta at Y_pref) -> launch speed "
                          "(1 + e) -> interval (2/g).")
+
+
+# ----- Chapter 7 ---------------------------------------------------------------------------------
+def ex7_lowest_crank_speed(answer_rad_s, e: float = 0.63) -> CheckResult:
+    """Exercise 7.1: the lowest constant crank speed with a period-1 orbit (one hit per revolution)."""
+    from .stability import crank_window
+
+    return close_to(answer_rad_s, crank_window(e)[0], rel=2e-3, what="the lowest crank speed [rad/s]",
+                    hint="Period 1 needs Y'(θ) ω² = (1-e)/(1+e) g π somewhere on the rising branch; "
+                         "Y' is largest at Linkage().theta_fastest.")
+
+
+def ex7_largest_e_error(answer, tol: float = 0.02) -> CheckResult:
+    """Exercise 7.2: the largest e error below nominal that Section 5's gains tolerate
+    (ball kept for 16 s, steady apex within 2 cm of Hr in both phases), as a positive number."""
+    from .batch import largest_tolerated_e_error, preset_with_gains
+
+    expected = largest_tolerated_e_error(preset_with_gains(), sign=-1.0, tol=tol)
+    return close_to(abs(float(answer)) if np.isscalar(answer) else answer, expected, rel=0.0, abs_=0.0051,
+                    what="the largest tolerated e error",
+                    hint="Scan e_real = 0.65 - d with lifter_lib.batch (vary + simulate_batch) and look "
+                         "for the first d at which the ball is lost or the steady error exceeds 2 cm.")

@@ -16,6 +16,9 @@ CHAPTERS: list[tuple[str, str, str]] = [
      "Sections 2.2 and 4, Eqs. 11-16, Figs. 3-4"),
     ("06-controller-1-and-lifting.ipynb", "Controller 1 and lifting the ball",
      "Sections 4-5, Eqs. 10-21, Figs. 9-11"),
+    # ----- Chapter 7 (beyond the paper)
+    ("07-beyond-the-paper.ipynb", "Beyond the paper: stability, robustness, model errors, errata",
+     "Sections 2.2, 4, 5; Eqs. 1, 6-21"),
 ]
 
 

@@ -118,11 +118,49 @@ def _chapter6() -> list[Claim]:
     return claims
 
 
+# ----- Chapter 7 (beyond the paper) -----------------------------------------------------------
+def _chapter7() -> list[Claim]:
+    import numpy as np
+
+    from .stability import (
+        crank_window,
+        map_vs_simulator,
+        open_loop_apexes,
+        orbit_release,
+        period1_interval,
+    )
+
+    m = map_vs_simulator()
+    claims = [Claim(
+        "controller1_map_vs_sim_max_eig_error", "(not in the paper)", round(m.max_error, 4), m.max_error < 0.05,
+        f"Section 5 gains read as crank corrections: |eigenvalues| of the bounce map (ideal Controller 2) "
+        f"{np.round(np.abs(m.predicted), 3).tolist()} vs fitted to {m.n_bounces} simulated bounces "
+        f"{np.round(np.abs(m.fitted), 3).tolist()}; largest difference over the {int(m.dominant.sum())} modes "
+        f"with |lambda| >= 0.3 (the ones that last beyond two bounces); over all modes it is "
+        f"{m.max_error_all:.3f} (the fast modes are barely excited and their fit is not reproducible); "
+        f"rule: under 0.05", "07")]
+    w_lo, w_hi = crank_window(0.63)
+    grid = np.round(np.arange(15.6, 21.61, 0.1), 10)
+    rel = np.array([orbit_release(w, 0.63) for w in grid])
+    scan = open_loop_apexes(grid, e=0.63, release_height=rel[:, 0], theta0=rel[:, 1], transient=300)
+    s_lo, s_hi = period1_interval(grid, scan.period)
+    ok = abs(s_lo - w_lo) <= 0.1 + 1e-9 and abs(s_hi - w_hi) <= 0.1 + 1e-9
+    claims.append(Claim(
+        "open_loop_window_crank_speed_rad_s", "constant speed found by trial and error (Section 2.2)",
+        [round(w_lo, 3), round(w_hi, 3)], ok,
+        f"stable period-1 bouncing (one hit per crank revolution, real e = 0.63): predicted from "
+        f"Y'(th) w^2 = (1-e)/(1+e) g pi and the Schaal-Atkeson bound -2g(1+e^2)/(1+e)^2 < Y''(th) w^2 < 0; "
+        f"the exact impact map on a 0.1 rad/s grid finds period 1 on [{s_lo:.1f}, {s_hi:.1f}] rad/s; "
+        f"rule: both ends within one grid step", "07"))
+    return claims
+
+
 #: Providers in chapter order. Each returns a list of :class:`Claim`.
 PROVIDERS: list[Callable[[], list[Claim]]] = [
     _chapter1,
     _chapter5,
     _chapter6,
+    _chapter7,
 ]
 
 

@@ -721,3 +721,49 @@ def fit_linear_map(X: np.ndarray, U=None, keep=None) -> tuple[np.ndarray, np.nda
     return (A * sc[:, None]) / sc[None, :], lam
 
 __all__ += ["states_from_hits", "fit_linear_map"]
+
+
+@dataclass(frozen=True)
+class MapCheck:
+    """Eigenvalues of the bounce map against those fitted to a simulated run."""
+
+    predicted: np.ndarray  #: sorted by decreasing magnitude
+    fitted: np.ndarray
+    dominant: np.ndarray  #: mask of the predicted eigenvalues with |lambda| >= ``min_modulus``
+    max_error: float  #: largest | |fitted| - |predicted| | over the dominant ones
+    max_error_all: float  #: the same over all eigenvalues
+    n_bounces: int
+
+
+def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, amplitude: float = 0.01,
+                     every: float = 3.0, seed: int = 1, skip: int = 10, min_modulus: float = 0.3) -> MapCheck:
+    """Fit the bounce map to the scalar simulator and compare eigenvalues with :func:`analyse_loop`.
+
+    The simulator (Section 5's run, real Controller 2: N = 4, plant alpha = 0.3) is excited by
+    changing Hr every ``every`` s to Hr + U(-amplitude, amplitude) (seeded); the state at each hit
+    (:func:`states_from_hits`) is fitted by x(k+1) = A x(k) + B Hr(k) + c after ``skip`` hits.
+    Eigenvalues below ``min_modulus`` decay within two bounces and are hardly excited: their
+    fitted values change with the excitation, so the headline error is over the dominant ones.
+    """
+    from .controller1 import Controller1Params
+    from .simulator import LiftingSetup, simulate
+
+    c1 = Controller1Params() if c1 is None else c1
+    rng = np.random.default_rng(seed)
+    hr = ((0.0, Hr),) + tuple((float(t), float(Hr + rng.uniform(-amplitude, amplitude)))
+                              for t in np.arange(every, duration, every))
+    r = simulate(LiftingSetup(duration=duration, hr=hr, c1=c1))
+    require(r.status == "lifting", f"the simulated run was lost: {r.lost_reason}")
+    c = r.collisions
+    X = states_from_hits(c.measured_time, c.hit_height, c.plate_speed, c.ball_speed_before, c.Hr, c1)
+    setup = LoopSetup(Hr=Hr, c1=c1)
+    keep = _reduced(setup)
+    _, fitted = fit_linear_map(X[skip:], c.Hr[1:][skip:], keep)
+    pred = analyse_loop(setup).eigenvalues
+    dom = np.abs(pred) >= min_modulus
+    d = np.abs(np.abs(fitted) - np.abs(pred))
+    return MapCheck(pred, fitted, dom, float(np.max(d[dom])) if dom.any() else 0.0, float(np.max(d)),
+                    int(X.shape[0] - skip))
+
+
+__all__ += ["MapCheck", "map_vs_simulator"]

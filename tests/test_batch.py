@@ -90,7 +90,7 @@ def test_progress_callback_and_input_delay():
     seen = []
     B0 = simulate_batch([BASE], progress=lambda d, n: seen.append((d, n)))
     assert seen[0][0] == 0 and seen[-1][0] == seen[-1][1] and len(seen) > 50
-    assert all(b[0] >= a[0] for a, b in zip(seen, seen[1:]))
+    assert all(b[0] >= a[0] for a, b in zip(seen, seen[1:], strict=False))
     same = simulate_batch([BASE], input_delay=0)
     assert np.array_equal(same.columns["time"], B0.columns["time"])
     late = simulate_batch([BASE], input_delay=2)

@@ -1,0 +1,121 @@
+"""Plots of Chapter 7: bifurcation diagram, eigenvalues, success maps, apex sequences, tables."""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+
+def _ax(ax, figsize=(8, 3.6)):
+    if ax is None:
+        _, ax = plt.subplots(figsize=figsize)
+    return ax
+
+
+def bifurcation(scan, ax=None, window=None, sim_points=None, label="exact impact map"):
+    """Apex heights against crank speed (an :class:`lifter_lib.stability.OpenLoopScan`).
+
+    ``window`` = (w_lo, w_hi) shades the predicted stable period-1 interval; ``sim_points`` =
+    (omega, apex) arrays from the hybrid simulator are drawn on top.
+    """
+    ax = _ax(ax, (9, 4))
+    w = np.repeat(scan.omega, scan.apex.shape[1])
+    ax.plot(w, 1e3 * scan.apex.ravel(), ",", color="k", alpha=0.6)
+    ax.plot([], [], ".", color="k", label=label)
+    if sim_points is not None:
+        ax.plot(sim_points[0], 1e3 * np.asarray(sim_points[1]), "o", ms=3, mfc="none", color="C3",
+                label="hybrid simulator")
+    if window is not None:
+        ax.axvspan(*window, color="C2", alpha=0.15, label="predicted stable period 1")
+    ax.set_xlabel("crank speed ω [rad/s]")
+    ax.set_ylabel("apex above the lowest plate point [mm]")
+    ax.legend(loc="upper left", fontsize=8)
+    return ax
+
+
+def eigenvalues(predicted, fitted=None, ax=None, title=""):
+    """Eigenvalues in the complex plane with the unit circle (map: crosses, fit: circles)."""
+    ax = _ax(ax, (4, 4))
+    t = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(np.cos(t), np.sin(t), color="0.6", lw=1)
+    p = np.asarray(predicted)
+    ax.plot(p.real, p.imag, "x", ms=9, mew=2, color="C0", label="bounce map (ideal Controller 2)")
+    if fitted is not None:
+        f = np.asarray(fitted)
+        ax.plot(f.real, f.imag, "o", mfc="none", ms=9, color="C3", label="fitted to the simulator")
+    lim = max(1.1, 1.1 * float(np.max(np.abs(p))))
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    ax.axhline(0, color="0.85", lw=0.5)
+    ax.axvline(0, color="0.85", lw=0.5)
+    ax.set_xlabel("Re λ")
+    ax.set_ylabel("Im λ")
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="lower left", fontsize=7)
+    return ax
+
+
+def spectral_radius_curve(scales, radii, ax=None, labels=("crank corrections", "plate corrections")):
+    """Spectral radius of the bounce map against a common scale factor on Section 5's gains."""
+    ax = _ax(ax)
+    for r, lab in zip(radii, labels, strict=False):
+        ax.semilogy(scales, r, label=lab)
+    ax.axhline(1.0, color="k", lw=1, ls="--")
+    ax.axvline(1.0, color="0.6", lw=1, ls=":")
+    ax.set_xlabel("gain scale (1 = Kp, Ki, Kpy, Kiy = 30, 3, 10, 5)")
+    ax.set_ylabel("largest |eigenvalue|")
+    ax.legend()
+    return ax
+
+
+def apex_sequences(collision_tables, labels, ax=None, hr=None):
+    """Apex of each flight against its time, for several runs (Hr steps dashed if given)."""
+    ax = _ax(ax, (9, 3.4))
+    for c, lab in zip(collision_tables, labels, strict=False):
+        ax.plot(c.apex_time, 1e3 * c.apex, ".-", ms=4, lw=0.8, label=lab)
+    if hr is not None:
+        t, h = hr
+        ax.step(t, 1e3 * np.asarray(h), where="post", color="k", ls="--", lw=1, label="Hr")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("apex [mm]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def success_map(m, ax=None, x_label=None, y_label=None, vmax=0.05):
+    """A :class:`lifter_lib.batch.MapResult`: |steady error| in colour, lost runs grey, the success
+    boundary (kept and |error| <= tol) as a black line."""
+    ax = _ax(ax, (5.5, 4.2))
+    err = np.where(m.kept, np.abs(m.error), np.nan)
+    cmap = plt.get_cmap("viridis").copy()
+    cmap.set_bad("0.8")
+    dx = (m.x[1] - m.x[0]) / 2 if m.x.size > 1 else 0.5
+    dy = (m.y[1] - m.y[0]) / 2 if m.y.size > 1 else 0.5
+    im = ax.imshow(1e3 * err, origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=1e3 * vmax,
+                   extent=(m.x[0] - dx, m.x[-1] + dx, m.y[0] - dy, m.y[-1] + dy))
+    if m.x.size > 1 and m.y.size > 1 and m.success.any() and not m.success.all():
+        ax.contour(m.x, m.y, m.success.astype(float), levels=[0.5], colors="k", linewidths=1.2)
+    plt.colorbar(im, ax=ax, label="|steady apex error| [mm] (grey: ball lost)")
+    ax.set_xlabel(x_label or m.x_name)
+    ax.set_ylabel(y_label or m.y_name)
+    return ax
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "–"
+        return f"{v:.3g}"
+    return str(v)
+
+
+def markdown_table(rows, columns, headers=None) -> str:
+    """Rows (dicts) as a markdown table (for ``IPython.display.Markdown``)."""
+    headers = headers or columns
+    out = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    for r in rows:
+        out.append("| " + " | ".join(_fmt(r.get(c, "")) for c in columns) + " |")
+    return "\n".join(out)
