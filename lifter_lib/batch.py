@@ -612,6 +612,9 @@ def vary(base: LiftingSetup, **per_run) -> list[LiftingSetup]:
     out = []
     for i in range(n):
         top = {k: _py(v[i]) for k, v in per_run.items() if k in PER_RUN}
+        if "seed" in top:
+            require(float(top["seed"]).is_integer(), f"seed must be an integer, got {top['seed']!r}")
+            top["seed"] = int(top["seed"])
         c1 = {k: _py(v[i]) for k, v in per_run.items() if k in PER_RUN_C1}
         mo = {k: _py(v[i]) for k, v in per_run.items() if k in PER_RUN_MOTOR}
         s = replace(base, **top)
@@ -690,6 +693,8 @@ def success_map(base: LiftingSetup, x_name: str, x, y_name: str, y, *, tol: floa
             per["a"] = vals * float(base.a_model or base.motor.a)
         elif name == "e_error":
             per["e_real"] = base.c1.e + vals
+        elif name == "seed":
+            per["seed"] = np.round(vals).astype(int)
         else:
             per[name] = vals
     for name, v in fixed.items():
