@@ -92,10 +92,9 @@ def success_map(m, ax=None, x_label=None, y_label=None, vmax=0.05):
     err = np.where(m.kept, np.abs(m.error), np.nan)
     cmap = plt.get_cmap("viridis").copy()
     cmap.set_bad("0.8")
-    dx = (m.x[1] - m.x[0]) / 2 if m.x.size > 1 else 0.5
-    dy = (m.y[1] - m.y[0]) / 2 if m.y.size > 1 else 0.5
-    im = ax.imshow(1e3 * err, origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=1e3 * vmax,
-                   extent=(m.x[0] - dx, m.x[-1] + dx, m.y[0] - dy, m.y[-1] + dy))
+    im = ax.pcolormesh(m.x, m.y, 1e3 * np.ma.masked_invalid(err), cmap=cmap, vmin=0, vmax=1e3 * vmax,
+                       shading="nearest")
+    ax.set_facecolor("0.8")
     if m.x.size > 1 and m.y.size > 1 and m.success.any() and not m.success.all():
         ax.contour(m.x, m.y, m.success.astype(float), levels=[0.5], colors="k", linewidths=1.2)
     plt.colorbar(im, ax=ax, label="|steady apex error| [mm] (grey: ball lost)")
