@@ -148,3 +148,13 @@ def test_map_eigenvalues_match_those_fitted_from_the_simulator():
     pred = st.analyse_loop(st.LoopSetup(c1=c1)).eigenvalues
     dominant = np.abs(pred) >= 0.3
     assert np.max(np.abs(np.abs(fitted[dominant]) - np.abs(pred[dominant]))) < 0.05
+
+
+def test_chapter7_report_rows_hold():
+    from lifter_lib.report import _chapter7
+
+    rows = {c.id: c for c in _chapter7()}
+    assert rows["controller1_map_vs_sim_max_eig_error"].holds
+    assert rows["controller1_map_vs_sim_max_eig_error"].reproduced < 0.05
+    w = rows["open_loop_window_crank_speed_rad_s"]
+    assert w.holds and w.reproduced[0] < 19.0 < w.reproduced[1]  # the simulator's open-loop speed is inside
