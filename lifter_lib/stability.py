@@ -357,8 +357,9 @@ class LoopSetup:
     Hr        : desired apex [m above the lowest point]
     e_real    : the real restitution (Section 5: 0.63; Controller 1 believes ``c1.e`` = 0.65)
     c1        : :class:`lifter_lib.controller1.Controller1Params` (gains, gain units, nominal e)
-    coast     : what the crank does after the target time: "hold-speed" (constant speed, the
-                simulator's default for the nominal model a/s^2)
+    g         : gravity [m/s^2]
+    After its target time the ideal crank coasts at the target speed (the simulator's
+    "hold-speed" for the nominal model a/s^2).
     """
 
     Hr: float = 0.25
@@ -474,8 +475,7 @@ def _initial_guess(setup: LoopSetup) -> np.ndarray:
     g = p.g
     v = math.sqrt(2 * g * (setup.Hr - p.Ypref))
     th = float(lk.theta_from_displacement(p.Ypref))
-    vpl = (v + setup.e_real * v) / (1 + setup.e_real) - 0.0
-    vpl = (1 - setup.e_real) / (1 + setup.e_real) * v
+    vpl = (1 - setup.e_real) / (1 + setup.e_real) * v  # the period-1 plate speed at Hr
     return np.array([th, vpl / float(lk.dheight(th)), -v, 2 * v / g, 0.0, 0.0])
 
 
