@@ -90,8 +90,7 @@ def success_map(m, ax=None, x_label=None, y_label=None, vmax=0.05):
     boundary (kept and |error| <= tol) as a black line."""
     ax = _ax(ax, (5.5, 4.2))
     err = np.where(m.kept, np.abs(m.error), np.nan)
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("0.8")
+    cmap = plt.get_cmap("viridis")
     im = ax.pcolormesh(m.x, m.y, 1e3 * np.ma.masked_invalid(err), cmap=cmap, vmin=0, vmax=1e3 * vmax,
                        shading="nearest")
     ax.set_facecolor("0.8")
