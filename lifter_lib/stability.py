@@ -358,14 +358,16 @@ class LoopSetup:
     e_real    : the real restitution (Section 5: 0.63; Controller 1 believes ``c1.e`` = 0.65)
     c1        : :class:`lifter_lib.controller1.Controller1Params` (gains, gain units, nominal e)
     g         : gravity [m/s^2]
-    After its target time the ideal crank coasts at the target speed (the simulator's
-    "hold-speed" for the nominal model a/s^2).
+    coast_alpha : after its target time the crank coasts with zero input; on the plant
+                a/(s(s+alpha)) its speed then decays as exp(-alpha t). 0 (default) is the ideal
+                Controller 2's constant speed; the plant's 0.3 shows what the coast adds.
     """
 
     Hr: float = 0.25
     e_real: float = 0.63
     c1: object = None
     g: float = G
+    coast_alpha: float = 0.0
 
     def __post_init__(self):
         from .controller1 import Controller1Params
@@ -377,6 +379,7 @@ class LoopSetup:
         require(0.0 < e < 1.0, f"e_real must be in (0, 1), got {e}")
         Hr = require_finite("Hr", self.Hr)
         require(Hr > self.c1.Ypref, f"Hr = {Hr:g} m must be above Y_pref = {self.c1.Ypref:.4g} m")
+        require(require_finite("coast_alpha", self.coast_alpha) >= 0, "coast_alpha must be >= 0")
 
 
 #: names of the components of the bounce map's state (after hit k, before Controller 1 acts)
@@ -416,12 +419,16 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
     tg, new = next_targets(state, Measurement(T, Y, vpl, th, om, setup.Hr), p)
     vba = (1.0 + setup.e_real) * vpl - setup.e_real * vbf
     Tr = tg.T_ref
+    alc = setup.coast_alpha
     C1, C2 = coefficients(th, om, tg.M_ref, tg.Vm_ref, Tr, 1.0)
     C1, C2 = float(C1), float(C2)
 
     def crank(tau):
         if tau <= Tr:
             return -C1 * tau**3 / 6 - C2 * tau**2 / 2 + om * tau + th, -C1 * tau**2 / 2 - C2 * tau + om
+        if alc > 0:
+            d = tau - Tr
+            return tg.M_ref + tg.Vm_ref * (-math.expm1(-alc * d)) / alc, tg.Vm_ref * math.exp(-alc * d)
         return tg.M_ref + tg.Vm_ref * (tau - Tr), tg.Vm_ref
 
     def gap(tau):
@@ -429,8 +436,9 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
 
     # first sign change after the ball has left: scan (vectorised), then refine
     taus = np.linspace(0.2 * Tr, 1.6 * Tr, 561)
-    ang = np.where(taus <= Tr, -C1 * taus**3 / 6 - C2 * taus**2 / 2 + om * taus + th,
-                   tg.M_ref + tg.Vm_ref * (taus - Tr))
+    dd = np.maximum(taus - Tr, 0.0)
+    coast = tg.M_ref + (tg.Vm_ref * (-np.expm1(-alc * dd)) / alc if alc > 0 else tg.Vm_ref * dd)
+    ang = np.where(taus <= Tr, -C1 * taus**3 / 6 - C2 * taus**2 / 2 + om * taus + th, coast)
     gv = Y + taus * (vba - 0.5 * g * taus) - np.asarray(lk.displacement(ang))
     neg = np.nonzero(gv <= 0)[0]
     if neg.size == 0 or neg[0] == 0:

@@ -158,3 +158,11 @@ def test_chapter7_report_rows_hold():
     assert rows["controller1_map_vs_sim_max_eig_error"].reproduced < 0.05
     w = rows["open_loop_window_crank_speed_rad_s"]
     assert w.holds and w.reproduced[0] < 19.0 < w.reproduced[1]  # the simulator's open-loop speed is inside
+
+
+def test_coast_option():
+    with pytest.raises(LifterError):
+        st.LoopSetup(coast_alpha=-1.0)
+    ideal = st.analyse_loop(st.LoopSetup(Hr=0.4, e_real=0.66)).eigenvalues
+    coast = st.analyse_loop(st.LoopSetup(Hr=0.4, e_real=0.66, coast_alpha=0.6)).eigenvalues
+    assert np.allclose(np.abs(ideal), np.abs(coast), atol=0.005)
