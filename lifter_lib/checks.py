@@ -80,6 +80,154 @@ def ex1_longer_rod_stroke(L2, answer_m) -> CheckResult:
                     hint="Use Linkage(L2=...) or the folded/stretched positions again.")
 
 
+# ----- Chapter 5 ---------------------------------------------------------------------------------
+def ex5_steady_plate_speed(omega, e, answer_m_s) -> CheckResult:
+    """Exercise 5.1: plate speed at impact for steady bouncing with one crank revolution per bounce.
+
+    Steady: the ball leaves and returns at the same height, so V_ba = g T/2 and V_bf = -g T/2 with
+    T = 2 pi / omega; Eq. 13 with the real e then fixes the plate speed.
+    """
+    T = 2 * math.pi / float(omega)
+    expected = (9.81 * T / 2) * (1 - e) / (1 + e)
+    return close_to(answer_m_s, expected, rel=1e-4, what="the plate speed at impact [m/s]",
+                    hint="Write Eq. 13 with V_ba = gT/2 and V_bf = -gT/2 and solve for V_Lf.")
+
+
+def ex5_heavy_plate_error(mass_ratio, answer) -> CheckResult:
+    """Exercise 5.2: relative error of Eq. 13 against Eq. 12 for a 2.1 m/s ball hit by a 0.45 m/s plate."""
+    from .ball import impact
+
+    e, vl, vb = 0.65, 0.45, -2.1
+    expected = (impact(vl, vb, e, 0.0) - impact(vl, vb, e, mass_ratio)) / impact(vl, vb, e, mass_ratio)
+    return close_to(answer, expected, rel=1e-3, what=f"the relative error at m/M = {mass_ratio:g}",
+                    hint="(Eq. 13 - Eq. 12) / Eq. 12, with V_Lf = 0.45 m/s, V_bf = -2.1 m/s, e = 0.65.")
+
+
+# ----- Chapter 6 ---------------------------------------------------------------------------------
+def ex6_time_loop_gain(units, answer) -> CheckResult:
+    """Exercise 6.1: the per-bounce gain of the proportional time loop, Kp = 30, e = 0.63 (real).
+
+    A correction dV of the plate speed changes the launch speed by (1 + e) dV and the next interval
+    by 2 (1 + e) dV / g; in crank units dV = Kp e_T dY/dtheta, in plate units dV = Kp e_T.
+    """
+    from .kinematics import Linkage
+
+    k = Linkage()
+    dY = float(k.dheight(k.theta_from_displacement(k.stroke / 2)))
+    base = 30.0 * 2 * (1 + 0.63) / 9.81
+    if units not in ("crank", "plate"):
+        return CheckResult(False, "units must be 'crank' or 'plate'")
+    expected = base * dY if units == "crank" else base
+    return close_to(answer, expected, rel=2e-3, what=f"the loop gain ({units} units)",
+                    hint="Chain: e_T -> speed target -> plate speed (dY/dtheta at Y_pref) -> launch speed "
+                         "(1 + e) -> interval (2/g).")
+# ----- Chapter 2 ---------------------------------------------------------------------------------
+def ex2_energy(answer) -> CheckResult:
+    """Exercise 2.1: the input energy of Eq. 5 for Fig. 7's plan (rest -> (4 pi, 5.3 pi) in 0.5 s, a = 1)."""
+    from .min_energy import MinEnergyPlan
+    from .rhc import FIG7
+
+    plan = MinEnergyPlan(*FIG7.x0, FIG7.yT, FIG7.vT, FIG7.T, FIG7.a)
+    return close_to(answer, plan.energy, rel=1e-6, what="the energy [V^2 s]",
+                    hint="Integrate u(t)^2 = a^2 (C1 t + C2)^2 from 0 to T (pi = 3.14 as in the preset).")
+
+
+def ex2_input_ratio(answer) -> CheckResult:
+    """Exercise 2.2: u(t) with a = 2 divided by u(t) with a = 1, for the same boundary values."""
+    from .min_energy import MinEnergyPlan
+
+    r = MinEnergyPlan(0.0, 0.0, 1.0, 0.0, 1.0, a=2.0).input(0.3) / MinEnergyPlan(0.0, 0.0, 1.0, 0.0, 1.0, a=1.0).input(0.3)
+    return close_to(answer, r, rel=1e-9, what="the ratio u(a=2)/u(a=1)",
+                    hint="The angle y'' = a u is fixed by the boundary values; what must u do when a doubles?")
+
+
+# ----- Chapter 3 ---------------------------------------------------------------------------------
+def ex3_last_gain(N, answer) -> CheckResult:
+    """Exercise 3.1: change of the last plan's input slope du/dt [V/s] per 1 rad/s of measured speed
+    error at the last update of Fig. 7 with division number N (a = 1, T = 0.5 s)."""
+    from .min_energy import coefficients
+    from .rhc import FIG7
+
+    tau = FIG7.T / N
+    a = FIG7.a
+    C1a, _ = coefficients(0.0, 1.0, 0.0, 0.0, tau, a)
+    C1b, _ = coefficients(0.0, 0.0, 0.0, 0.0, tau, a)
+    expected = -a * (float(C1a) - float(C1b))
+    return close_to(answer, expected, rel=1e-6, what=f"d(du/dt)/dv0 for N = {N} [V/s per rad/s]",
+                    hint="Differentiate C1 of Eq. 6 by v0 with T replaced by the last interval tau = T/N, "
+                         "then remember u = -a (C1 t + C2).")
+
+
+def ex3_largest_N(answer) -> CheckResult:
+    """Exercise 3.2: the largest division number the library accepts for Fig. 6 (T = 0.5 s, ts = 5 ms)."""
+    from .errors import LifterError
+    from .rhc import FIG6
+
+    best = None
+    for N in range(1, 2 * int(round(FIG6.T / FIG6.ts)) + 2):
+        try:
+            FIG6.with_(N=N)
+        except LifterError:
+            continue
+        best = N
+    return close_to(answer, best, rel=0, abs_=0.5, what="the largest N",
+                    hint="The rule of Section 3.1 is dh = T/N > ts (strictly).")
+# ----- Chapter 4 ---------------------------------------------------------------------------------
+def _drop_test_first_impact():
+    import json
+    from pathlib import Path
+
+    from .acoustics import detect_impacts, load_recording
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    truth = json.loads((data / "drop_test.json").read_text())
+    t1 = float(detect_impacts(load_recording(data / "drop_test.wav")).times[0])
+    return t1, truth["release_time_s"], truth["drop_height_m"]
+
+
+def ex4_g_from_fall(answer_mps2) -> CheckResult:
+    """Exercise 4.1: g from the fall time (release to first detected impact) and the drop height."""
+    t1, t0, h = _drop_test_first_impact()
+    expected = 2 * h / (t1 - t0) ** 2
+    return close_to(answer_mps2, expected, rel=2e-3, what="g from the fall [m/s²]",
+                    hint="Fall from rest without drag: h = g t²/2, with t = first detected impact − release time.")
+
+
+def ex4_e_first_ratio(answer) -> CheckResult:
+    """Exercise 4.2: e from the first two intervals of the drop test (T1/T0)."""
+    from pathlib import Path
+
+    from .acoustics import detect_impacts, load_recording
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    t = detect_impacts(load_recording(data / "drop_test.wav")).times
+    expected = (t[2] - t[1]) / (t[1] - t[0])
+    return close_to(answer, expected, rel=1e-4, what="T(1)/T(0)",
+                    hint="Take the detected times t0, t1, t2 and divide (t2 - t1) by (t1 - t0).")
+
+
+# ----- Chapter 7 ---------------------------------------------------------------------------------
+def ex7_lowest_crank_speed(answer_rad_s, e: float = 0.63) -> CheckResult:
+    """Exercise 7.1: the lowest constant crank speed with a period-1 orbit (one hit per revolution)."""
+    from .stability import crank_window
+
+    return close_to(answer_rad_s, crank_window(e)[0], rel=2e-3, what="the lowest crank speed [rad/s]",
+                    hint="Period 1 needs Y'(θ) ω² = (1-e)/(1+e) g π somewhere on the rising branch; "
+                         "Y' is largest at Linkage().theta_fastest.")
+
+
+def ex7_largest_e_error(answer, tol: float = 0.02) -> CheckResult:
+    """Exercise 7.2: the largest e error below nominal that Section 5's gains tolerate
+    (ball kept for 16 s, steady apex within 2 cm of Hr in both phases), as a positive number."""
+    from .batch import largest_tolerated_e_error, preset_with_gains
+
+    expected = largest_tolerated_e_error(preset_with_gains(), sign=-1.0, tol=tol)
+    return close_to(abs(float(answer)) if np.isscalar(answer) else answer, expected, rel=0.0, abs_=0.0051,
+                    what="the largest tolerated e error",
+                    hint="Scan e_real = 0.65 - d with lifter_lib.batch (vary + simulate_batch) and look "
+                         "for the first d at which the ball is lost or the steady error exceeds 2 cm.")
+
+
 # ----- Instructor tools (issue 7) ----------------------------------------------------------------
 # tests/test_exercises.py runs every solution notebook, records each ``checks.ex...`` call (its
 # arguments and result) and then calls the check again with wrong answers, which it must reject.

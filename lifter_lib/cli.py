@@ -42,6 +42,117 @@ def _cmd_student_version(args) -> int:
             print(f"wrote {path} ({stubs} solution{'s' if stubs != 1 else ''} replaced by stubs)")
         else:
             print(f"copied {path}")
+
+# ----- Chapter 4: analyze ---------------------------------------------------------------------
+def _format_analysis(a) -> str:
+    imp, r = a.impacts, a.restitution
+    lines = [f"{a.recording.name}: {a.recording.sample_rate} Hz, channel {a.recording.channel} of "
+             f"{a.recording.n_channels}, {a.recording.duration:.3f} s, {len(imp)} impacts",
+             "",
+             "  #    time [s]   interval [s]   ratio   amplitude   confidence",
+             "  --   --------   ------------   -----   ---------   ----------"]
+    T = imp.intervals
+    for i, (t, amp, c) in enumerate(zip(imp.times, imp.amplitudes, imp.confidence, strict=True)):
+        iv = f"{T[i - 1]:12.5f}" if i > 0 else " " * 12
+        ra = f"{T[i - 1] / T[i - 2]:5.3f}" if i > 1 else " " * 5
+        lines.append(f"  {i:<3d}{t:10.5f}   {iv}   {ra}   {amp:9.4f}   {c:10.2f}")
+    lines.append("")
+    if r is None:
+        lines.append(f"restitution: not estimated ({a.message})")
+        return "\n".join(lines)
+    if r.n_used < len(imp):
+        lines.append(f"impacts {r.n_used} and later are not used: there an interval is under 1.2 hold-offs, "
+                     f"or the ratio leaves 0.2 .. 1.02 or jumps by 10 % (the final chatter)")
+    lines += [
+        f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
+        f"regression of log T on k over the first {r.n_used} impacts)",
+        f"with air drag (C_d = {r.ball.cd:g}): e = {r.drag_corrected:.4f} "
+        f"(95 % {r.drag_ci95[0]:.4f} .. {r.drag_ci95[1]:.4f}); ignoring drag shifts e by {r.drag_bias:+.4f}",
+        "apex heights g T^2/8 [m]: " + ", ".join(f"{h:.4f}" for h in r.heights_m),
+        f"drop height: {r.drop_height_m:.4f} m (no drag), {r.drag_drop_height_m:.4f} m (with drag)",
+    ]
+    return "\n".join(lines)
+
+
+def _cmd_analyze(args) -> int:
+    from .acoustics import analyze
+
+    channel = args.channel
+    if channel is not None and channel < 0:
+        raise LifterError(f"--channel must be >= 0, got {channel}")
+    if args.plot:
+        check_output_path(args.plot, args.force)
+    try:
+        a = analyze(args.file, channel=channel)
+    except LifterError:
+        raise
+    except Exception as exc:  # whatever the file holds, the user sees one line, never a traceback
+        if os.environ.get("LIFTER_DEBUG"):
+            raise
+        raise LifterError(f"{args.file}: could not analyse it ({type(exc).__name__}: {exc})".split("\n")[0]) from None
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .plots.acoustics import plot_analysis
+
+        fig = plot_analysis(a)
+        fig.savefig(args.plot, dpi=110)
+    if args.json:
+        print(json.dumps(a.as_dict(), indent=1))
+    else:
+        print(_format_analysis(a))
+        if args.plot:
+            print(f"plot written to {args.plot}")
+    return 0
+
+
+# ----- Chapters 5-6: the lifting simulator ----------------------------------------------------
+def _cmd_simulate(args) -> int:
+    import math
+
+    from .simulator import PRESETS, phase_peak_errors, preset, simulate
+
+    if args.preset not in PRESETS:
+        raise LifterError(f"unknown preset {args.preset!r}; choose one of {', '.join(PRESETS)}")
+    over = {}
+    if args.duration is not None:
+        if not (math.isfinite(args.duration) and 0 < args.duration <= 600):
+            raise LifterError(f"--duration must be in (0, 600] s, got {args.duration:g}")
+        over["duration"] = args.duration
+    if args.hr is not None:
+        if not math.isfinite(args.hr):
+            raise LifterError(f"--hr must be a finite height in metres, got {args.hr}")
+        over["hr"] = ((0.0, args.hr),)
+    if args.plot:
+        check_output_path(args.plot, args.force)
+    result = simulate(preset(args.preset, **over))
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .plots.lifting import plot_run
+
+        fig = plot_run(result)
+        fig.savefig(args.plot, dpi=120)
+    if args.json:
+        d = result.as_dict()
+        d["preset"] = args.preset
+        if result.setup.controller == "controller1":
+            d["phases"] = [{"Hr": h, "mean_apex_last_2s": m if m == m else None, "peak_error": e if e == e else None}
+                           for h, m, e in phase_peak_errors(result)]
+        print(json.dumps(d))
+    else:
+        c = result.collisions
+        print(f"preset {args.preset}: {result.status}"
+              + (f" at {result.lost_time:.3f} s ({result.lost_reason})" if result.status == "lost" else "")
+              + f", {len(c)} hits in {result.setup.duration:g} s")
+        print(f"{'time [s]':>9} {'hit [mm]':>9} {'apex [m]':>9}")
+        for t, y, a in zip(c.time, c.hit_height, c.apex, strict=True):
+            print(f"{t:9.4f} {y * 1e3:9.2f} {a:9.4f}")
+        if result.setup.controller == "controller1":
+            for h, m, e in phase_peak_errors(result):
+                print(f"Hr {h:g} m: mean apex over the phase's last 2 s {m:.4f} m, error {e * 1e3:+.1f} mm")
     return 0
 
 
@@ -63,6 +174,25 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="store_true",
                    help="reuse an existing OUT, replacing only the notebooks generated now")
     s.set_defaults(func=_cmd_student_version)
+
+    a = sub.add_parser("analyze", help="impacts, restitution e and heights from a recording (Chapter 4)")
+    a.add_argument("file", help="WAV, FLAC, OGG (or MP3) recording of a bouncing ball")
+    a.add_argument("--channel", type=int, default=None, metavar="N",
+                   help="channel to analyse (0 = first; default: the one with the impacts)")
+    a.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    a.add_argument("--plot", metavar="OUT.png", help="also draw the signal, impacts and intervals")
+    a.add_argument("--force", action="store_true", help="overwrite OUT.png if it exists")
+    a.set_defaults(func=_cmd_analyze)
+
+    # ----- Chapters 5-6
+    sim = sub.add_parser("simulate", help="simulate lifting the ball (presets fig9, fig10, fig11, open-loop)")
+    sim.add_argument("--preset", required=True, help="fig9, fig10, fig11 or open-loop")
+    sim.add_argument("--duration", type=float, help="simulated time [s] (preset's default otherwise)")
+    sim.add_argument("--hr", type=float, help="a constant desired height Hr [m] instead of Section 5's 0.25/0.4 m")
+    sim.add_argument("--json", action="store_true", help="print one JSON object")
+    sim.add_argument("--plot", metavar="OUT.png", help="save a figure of the run")
+    sim.add_argument("--force", action="store_true", help="overwrite the --plot file")
+    sim.set_defaults(func=_cmd_simulate)
 
     return p
 

@@ -12,6 +12,18 @@ import os
 CHAPTERS: list[tuple[str, str, str]] = [
     ("00-start-here.ipynb", "Start here", "the whole paper"),
     ("01-the-lifting-machine.ipynb", "The lifting machine", "Section 2.1, Eq. 1"),
+    ("02-minimum-energy-control.ipynb", "Minimum-energy control with a fixed terminal state",
+     "Section 3.1, Eqs. 2-8"),
+    ("03-receding-horizon.ipynb", "The shrinking-horizon receding horizon control",
+     "Sections 3.1-3.3, Eq. 9 (both), Figs. 5-7"),
+    ("04-listening-to-the-ball.ipynb", "Listening to the ball", "Section 2.1, Fig. 2 (e = 0.65)"),
+    ("05-ball-and-plate.ipynb", "Ball and plate: bouncing and open control",
+     "Sections 2.2 and 4, Eqs. 11-16, Figs. 3-4"),
+    ("06-controller-1-and-lifting.ipynb", "Controller 1 and lifting the ball",
+     "Sections 4-5, Eqs. 10-21, Figs. 9-11"),
+    # ----- Chapter 7 (beyond the paper)
+    ("07-beyond-the-paper.ipynb", "Beyond the paper: stability, robustness, model errors, errata",
+     "Sections 2.2, 4, 5; Eqs. 1, 6-21"),
 ]
 
 
