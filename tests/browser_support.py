@@ -41,7 +41,7 @@ LAB_SETTINGS = {
 
 CELL_TIMEOUT_S = 300      # longest a single chapter may take to run all its cells
 REDRAW_TIMEOUT_S = 30     # longest a slider move may take to redraw its figure
-MAX_STEPS = 10            # key presses tried until a view's figure differs
+MAX_STEPS = 15            # key presses tried until a view's figure differs
 
 
 def chromium_path() -> str | None:
@@ -171,12 +171,14 @@ _JS_STATE = """() => {
 # shown before, i.e. whether the figure changed (a redraw can repeat the same picture).
 _JS_ARM = """([cell, idx]) => {
   const cellEl = document.querySelectorAll('.jp-Notebook .jp-Cell')[cell];
-  const handle = cellEl.querySelectorAll('.widget-slider .noUi-handle')[idx];
+  const handle = cellEl.querySelectorAll('.widget-slider')[idx].querySelector('.noUi-handle');
   const out = cellEl.querySelector('.jp-Cell-outputArea') || cellEl;
   const imgs = Array.from(out.querySelectorAll('img'));
   const oldSrc = new Map(imgs.map(i => [i, i.src]));
   const srcs = new Set(imgs.map(i => i.src));
   const rec = window.__lifterTimer = {t0: null, t1: null, differs: null, images: imgs.length};
+  Object.defineProperty(rec, 'out', {value: out, enumerable: false});
+  Object.defineProperty(rec, 'srcs', {value: srcs, enumerable: false});
   handle.addEventListener('keydown', () => { if (rec.t0 === null) rec.t0 = performance.now(); },
                           {capture: true, once: true});
   const check = () => {
@@ -195,6 +197,14 @@ _JS_ARM = """([cell, idx]) => {
 }"""
 
 
+# Once the kernel is idle again: do the images now shown differ from those before the move?
+_JS_SETTLED = """() => {
+  const rec = window.__lifterTimer;
+  const now = Array.from(rec.out.querySelectorAll('img')).map(i => i.src);
+  return {images: now.length, differs: now.some(s => !rec.srcs.has(s))};
+}"""
+
+
 @dataclass
 class ViewResult:
     notebook: str
@@ -207,6 +217,7 @@ class ViewResult:
     latencies_ms: list[float] = field(default_factory=list)  # every timed move
     has_figure: bool = True                       # the view showed an image before the move
     steps: int = 1                                # key presses until the picture differed
+    inert: list[str] = field(default_factory=list)  # sliders tried first that changed nothing
 
 
 @dataclass
@@ -306,7 +317,7 @@ class LabDriver:
             page.screenshot(path=str(shot))
             res.screenshots.append(str(shot))
             for i in widget_cells:
-                v = self._move_first_slider(page, notebook, i, self.moves)
+                v = self._move_slider(page, notebook, i, self.moves)
                 if v is not None:
                     res.views.append(v)
                     vshot = self.shots / f"{stem}-cell{i + 1:02d}.png"
@@ -346,56 +357,88 @@ class LabDriver:
                     raise TimeoutError(f"widgets of cell {i + 1} never rendered")
                 page.wait_for_timeout(200)
 
-    def _move_first_slider(self, page, notebook: str, i: int, moves: int = 1) -> ViewResult | None:
+    def _move_slider(self, page, notebook: str, i: int, moves: int = 1) -> ViewResult | None:
+        """Move a slider of view (cell) ``i`` until its figure changes; time every redraw.
+
+        The first slider is tried first. A small move may redraw the same picture (a detector
+        threshold that finds the same impacts over 10 dB, say), so each slider is stepped three
+        times one way, back past the start, then in bigger jumps (PageUp/PageDown are five
+        steps); a slider that never changes the picture is reported in ``inert`` and the next
+        slider of the view is tried.
+        """
         cell = page.locator(".jp-Notebook .jp-Cell").nth(i)
         sliders = cell.locator(".widget-slider")
         if sliders.count() == 0:
             return None
-        slider = sliders.first
-        slider.scroll_into_view_if_needed()
-        label = slider.locator(".widget-label").first.inner_text().strip() if slider.locator(
-            ".widget-label").count() else "?"
-        readout = slider.locator(".widget-readout").first
-        before = readout.inner_text().strip() if readout.count() else ""
-        handle = slider.locator(".noUi-handle").first
-        # noUiSlider rounds its aria values (0.025 shows as "0.0"), so they can only say "at the
-        # maximum" when min < max there; otherwise try ArrowRight and fall back to ArrowLeft.
-        lo, now, top = (handle.get_attribute(a) for a in
-                        ("aria-valuemin", "aria-valuenow", "aria-valuemax"))
-        at_max = None not in (lo, now, top) and float(lo) < float(top) and float(now) >= float(top)
-        keys = ["ArrowLeft", "ArrowRight"] if at_max else ["ArrowRight", "ArrowLeft"]
         has_figure = cell.locator(".jp-Cell-outputArea img").count() > 0
+        result = None
+        inert: list[str] = []
         latencies: list[float] = []
-        changed, steps, after = False, 0, before
-        # A one-step move may redraw the same picture (e.g. a threshold that detects the same
-        # events); keep stepping the same way, up to MAX_STEPS, until the figure differs.
-        while has_figure and not changed and steps < MAX_STEPS:
-            value = readout.inner_text().strip() if readout.count() else ""
-            rec, used = self._press_and_time(page, i, handle, readout, value, keys)
-            steps += 1
-            if rec is None or rec["t1"] is None or rec["t0"] is None:
-                break  # no redraw at all
-            latencies.append(round(rec["t1"] - rec["t0"], 1))
-            changed = bool(rec["differs"])
-            keys = [used] + [k for k in keys if k != used]  # keep going the way that moved
-        after = readout.inner_text().strip() if readout.count() else ""
-        # further timed moves for the bench, alternating directions
-        for move in range(1, moves if changed else 0):
-            value = readout.inner_text().strip() if readout.count() else ""
-            rec, _ = self._press_and_time(page, i, handle, readout, value,
-                                          keys[::-1] if move % 2 else keys)
-            if rec is None or rec["t1"] is None or rec["t0"] is None:
+        steps = 0
+        for j in range(sliders.count() if has_figure else 1):
+            slider = sliders.nth(j)
+            slider.scroll_into_view_if_needed()
+            lab = slider.locator(".widget-label")
+            label = lab.first.inner_text().strip() if lab.count() else f"slider {j + 1}"
+            readout = slider.locator(".widget-readout").first
+            before = readout.inner_text().strip() if readout.count() else ""
+            handle = slider.locator(".noUi-handle").first
+            # noUiSlider rounds its aria values (0.025 shows as "0.0"): they can only tell "at the
+            # maximum" when min < max there.
+            lo, now, top = (handle.get_attribute(a) for a in
+                            ("aria-valuemin", "aria-valuenow", "aria-valuemax"))
+            at_max = None not in (lo, now, top) and float(lo) < float(top) and float(now) >= float(top)
+            fwd, back = ("ArrowLeft", "ArrowRight") if at_max else ("ArrowRight", "ArrowLeft")
+            big = {"ArrowRight": "PageUp", "ArrowLeft": "PageDown"}
+            plan = [fwd] * 3 + [back] * 6 + [big[back]] * 2 + [big[fwd]] * 4
+            changed, seen = False, [before]
+            for key in plan[:MAX_STEPS] if has_figure else []:
+                value = readout.inner_text().strip() if readout.count() else ""
+                rec, _ = self._press_and_time(page, j, handle, readout, value, [key], cell=i)
+                steps += 1
+                if readout.count() and readout.inner_text().strip() == value:
+                    continue  # at a limit: the key did not move the slider
+                seen.append(readout.inner_text().strip() if readout.count() else "")
+                if rec is None or rec["t1"] is None or rec["t0"] is None:
+                    break  # moved, but no figure was redrawn within REDRAW_TIMEOUT_S
+                latencies.append(round(rec["t1"] - rec["t0"], 1))
+                if self._settled(page)["differs"]:
+                    changed = True
+                    break
+            after = readout.inner_text().strip() if readout.count() else ""
+            result = ViewResult(notebook, i + 1, label, before, after, changed,
+                                latencies[0] if latencies else None, latencies, has_figure, steps)
+            if changed or not has_figure:
                 break
-            latencies.append(round(rec["t1"] - rec["t0"], 1))
-        return ViewResult(notebook, i + 1, label, before, after, changed,
-                          latencies[0] if latencies else None, latencies, has_figure, steps)
+            inert.append(f"{label} (tried {', '.join(seen)})")
+        result.inert = inert
+        if result.changed:
+            keys = ["ArrowRight", "ArrowLeft"]
+            j = len(inert)  # sliders are tried in order; the one that changed the figure
+            handle = sliders.nth(j).locator(".noUi-handle").first
+            readout = sliders.nth(j).locator(".widget-readout").first
+            for move in range(1, moves):  # further timed moves for the bench, alternating
+                value = readout.inner_text().strip() if readout.count() else ""
+                rec, _ = self._press_and_time(page, j, handle, readout, value,
+                                              keys[::-1] if move % 2 else keys, cell=i)
+                if rec is None or rec["t1"] is None or rec["t0"] is None:
+                    break
+                result.latencies_ms.append(round(rec["t1"] - rec["t0"], 1))
+                self._settled(page)
+        return result
 
-    def _press_and_time(self, page, i, handle, readout, value, keys):
-        """Press the first key that moves the slider; return (in-page timer record, key used)."""
+    def _settled(self, page) -> dict:
+        """Wait for the kernel to finish the redraw; compare the images with those before."""
+        self._wait(page, lambda s: s["status"] == "idle", "the kernel after a redraw", 60, [])
+        page.wait_for_timeout(150)
+        return page.evaluate(_JS_SETTLED)
+
+    def _press_and_time(self, page, j, handle, readout, value, keys, cell):
+        """Press the first key that moves slider ``j`` of view ``cell``; return (timer, key used)."""
         used = keys[0]
         for key in keys:
             used = key
-            page.evaluate(_JS_ARM, [i, 0])
+            page.evaluate(_JS_ARM, [cell, j])
             handle.focus()
             handle.press(key)
             t_moved = time.monotonic() + 2
@@ -404,6 +447,9 @@ class LabDriver:
                 page.wait_for_timeout(20)
             if not readout.count() or readout.inner_text().strip() != value:
                 break
+        else:
+            if readout.count():
+                return None, used  # no key moved the slider: nothing to wait for
         t_end = time.monotonic() + REDRAW_TIMEOUT_S
         rec = None
         while time.monotonic() < t_end:
@@ -442,7 +488,7 @@ def summary(results: list[ChapterResult]) -> dict:
 
     views = [{"notebook": v.notebook, "cell": v.cell, "slider": v.slider,
               "from": v.value_before, "to": v.value_after, "changed": v.changed,
-              "steps": v.steps, "has_figure": v.has_figure,
+              "steps": v.steps, "has_figure": v.has_figure, "inert_sliders": v.inert,
               "latency_ms": max(v.latencies_ms) if v.latencies_ms else None,
               "median_ms": statistics.median(v.latencies_ms) if v.latencies_ms else None,
               "moves_ms": v.latencies_ms} for r in results for v in r.views]

@@ -2,8 +2,9 @@
 
 For each notebook (and a small fixture chapter written at test time, so the driver itself is
 always exercised): open it, Run > Run All Cells, assert that no cell shows an error, take a
-screenshot, and in each interactive view move the first slider and assert that the figure was
-redrawn with a different image. The slider-to-figure latencies are recorded, not asserted (tests
+screenshot, and in each interactive view move a slider (the first one whose moves change the
+picture; see ``LabDriver._move_slider``) and assert that the figure was redrawn with a different
+image. The slider-to-figure latencies are recorded, not asserted (tests
 never assert wall-clock times); ``python bench/browser.py`` prints them against the 300 ms budget.
 
 Where Playwright or Chromium is missing the test skips and says why; under CI (CI=true) it fails
@@ -61,7 +62,8 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
     for v in res.views:
         print(f"{name} cell {v.cell} slider {v.slider!r} {v.value_before} -> {v.value_after}"
               f" ({v.steps} step(s)): " + (f"figure redrawn after {v.latency_ms} ms"
-                                         if v.has_figure else "view shows no figure"))
+                                         if v.has_figure else "view shows no figure")
+              + (f"; sliders that did not change the figure: {v.inert}" if v.inert else ""))
 
 
 def test_kernel_selection_dialog_is_answered(lab):
