@@ -222,7 +222,8 @@ def ex7_largest_e_error(answer, tol: float = 0.02) -> CheckResult:
     from .batch import largest_tolerated_e_error, preset_with_gains
 
     expected = largest_tolerated_e_error(preset_with_gains(), sign=-1.0, tol=tol)
-    return close_to(abs(float(answer)) if np.isscalar(answer) else answer, expected, rel=0.0, abs_=0.0051,
+    numeric = isinstance(answer, (int, float, np.integer, np.floating)) and not isinstance(answer, bool)
+    return close_to(abs(float(answer)) if numeric else answer, expected, rel=0.0, abs_=0.0051,
                     what="the largest tolerated e error",
                     hint="Scan e_real = 0.65 - d with lifter_lib.batch (vary + simulate_batch) and look "
                          "for the first d at which the ball is lost or the steady error exceeds 2 cm.")
@@ -247,6 +248,11 @@ def wrong_answers(make):
         return fn
 
     return mark
+
+
+# Exercise 7.2's answer comes from a scan on a 0.005 grid and its check accepts one grid step
+# either way (abs 0.0051), which is more than 10 % of the answer: wrong answers are two steps off.
+ex7_largest_e_error.wrong_answers = lambda answer, *args, **kw: [(answer + 0.01,), (answer - 0.01,)]
 
 
 def exercise_checks() -> dict:

@@ -6,9 +6,10 @@ its calls are recorded (arguments and result). Then:
 * every check call in a solution notebook returned a truthy :class:`CheckResult`;
 * every check function in ``lifter_lib.checks`` is called by at least one solution notebook
   (so a new chapter's checks are covered as soon as they exist);
-* each accepted call, repeated with wrong answers, is rejected with a hint. The wrong answers are
-  the check's own ``wrong_answers`` (see :func:`lifter_lib.checks.wrong_answers`) or, by default,
-  the last argument off by 10 % (and by +1 where it is 0) and a value that is not a number.
+* each accepted call, repeated with wrong answers, is rejected with a message (not an exception).
+  The wrong answers are the check's own ``wrong_answers`` (see
+  :func:`lifter_lib.checks.wrong_answers`) or, by default, the last argument off by 10 % (by +1
+  where it is 0); a value that is not a number is always tried as well.
 """
 
 from __future__ import annotations
@@ -52,6 +53,11 @@ def _accepted_calls(records, name):
     return calls
 
 
+def _wrong_type(args, kwargs):
+    """The answer (last positional argument) replaced by something that is not a number."""
+    return [(tuple(args[:-1]) + ("not a number",), kwargs)] if args else []
+
+
 def _default_wrong(args, kwargs):
     """Wrong answers made from an accepted call: the last positional argument perturbed."""
     if not args:
@@ -78,8 +84,8 @@ def test_check_accepts_a_solution_and_rejects_wrong_answers(records, name):
         args, kwargs = got
         assert fn(*args, **kwargs), f"{nb_name}: checks.{name} rejects the recorded solution"
         make = getattr(fn, "wrong_answers", None)
-        wrongs = ([(tuple(w), {}) for w in make(*args, **kwargs)] if make
-                  else _default_wrong(tuple(args), kwargs))
+        wrongs = ([(tuple(w), {}) for w in make(*args, **kwargs)] + _wrong_type(args, kwargs)
+                  if make else _default_wrong(tuple(args), kwargs))
         for wargs, wkw in wrongs:
             res = fn(*wargs, **wkw)
             assert isinstance(res, checks.CheckResult), f"checks.{name} returned {res!r}"
