@@ -80,47 +80,6 @@ def ex1_longer_rod_stroke(L2, answer_m) -> CheckResult:
                     hint="Use Linkage(L2=...) or the folded/stretched positions again.")
 
 
-# ----- Chapter 5 ---------------------------------------------------------------------------------
-def ex5_steady_plate_speed(omega, e, answer_m_s) -> CheckResult:
-    """Exercise 5.1: plate speed at impact for steady bouncing with one crank revolution per bounce.
-
-    Steady: the ball leaves and returns at the same height, so V_ba = g T/2 and V_bf = -g T/2 with
-    T = 2 pi / omega; Eq. 13 with the real e then fixes the plate speed.
-    """
-    T = 2 * math.pi / float(omega)
-    expected = (9.81 * T / 2) * (1 - e) / (1 + e)
-    return close_to(answer_m_s, expected, rel=1e-4, what="the plate speed at impact [m/s]",
-                    hint="Write Eq. 13 with V_ba = gT/2 and V_bf = -gT/2 and solve for V_Lf.")
-
-
-def ex5_heavy_plate_error(mass_ratio, answer) -> CheckResult:
-    """Exercise 5.2: relative error of Eq. 13 against Eq. 12 for a 2.1 m/s ball hit by a 0.45 m/s plate."""
-    from .ball import impact
-
-    e, vl, vb = 0.65, 0.45, -2.1
-    expected = (impact(vl, vb, e, 0.0) - impact(vl, vb, e, mass_ratio)) / impact(vl, vb, e, mass_ratio)
-    return close_to(answer, expected, rel=1e-3, what=f"the relative error at m/M = {mass_ratio:g}",
-                    hint="(Eq. 13 - Eq. 12) / Eq. 12, with V_Lf = 0.45 m/s, V_bf = -2.1 m/s, e = 0.65.")
-
-
-# ----- Chapter 6 ---------------------------------------------------------------------------------
-def ex6_time_loop_gain(units, answer) -> CheckResult:
-    """Exercise 6.1: the per-bounce gain of the proportional time loop, Kp = 30, e = 0.63 (real).
-
-    A correction dV of the plate speed changes the launch speed by (1 + e) dV and the next interval
-    by 2 (1 + e) dV / g; in crank units dV = Kp e_T dY/dtheta, in plate units dV = Kp e_T.
-    """
-    from .kinematics import Linkage
-
-    k = Linkage()
-    dY = float(k.dheight(k.theta_from_displacement(k.stroke / 2)))
-    base = 30.0 * 2 * (1 + 0.63) / 9.81
-    if units not in ("crank", "plate"):
-        return CheckResult(False, "units must be 'crank' or 'plate'")
-    expected = base * dY if units == "crank" else base
-    return close_to(answer, expected, rel=2e-3, what=f"the loop gain ({units} units)",
-                    hint="Chain: e_T -> speed target -> plate speed (dY/dtheta at Y_pref) -> launch speed "
-                         "(1 + e) -> interval (2/g).")
 # ----- Chapter 2 ---------------------------------------------------------------------------------
 def ex2_energy(answer) -> CheckResult:
     """Exercise 2.1: the input energy of Eq. 5 for Fig. 7's plan (rest -> (4 pi, 5.3 pi) in 0.5 s, a = 1)."""
@@ -172,6 +131,8 @@ def ex3_largest_N(answer) -> CheckResult:
         best = N
     return close_to(answer, best, rel=0, abs_=0.5, what="the largest N",
                     hint="The rule of Section 3.1 is dh = T/N > ts (strictly).")
+
+
 # ----- Chapter 4 ---------------------------------------------------------------------------------
 def _drop_test_first_impact():
     import json
@@ -204,6 +165,49 @@ def ex4_e_first_ratio(answer) -> CheckResult:
     expected = (t[2] - t[1]) / (t[1] - t[0])
     return close_to(answer, expected, rel=1e-4, what="T(1)/T(0)",
                     hint="Take the detected times t0, t1, t2 and divide (t2 - t1) by (t1 - t0).")
+
+
+# ----- Chapter 5 ---------------------------------------------------------------------------------
+def ex5_steady_plate_speed(omega, e, answer_m_s) -> CheckResult:
+    """Exercise 5.1: plate speed at impact for steady bouncing with one crank revolution per bounce.
+
+    Steady: the ball leaves and returns at the same height, so V_ba = g T/2 and V_bf = -g T/2 with
+    T = 2 pi / omega; Eq. 13 with the real e then fixes the plate speed.
+    """
+    T = 2 * math.pi / float(omega)
+    expected = (9.81 * T / 2) * (1 - e) / (1 + e)
+    return close_to(answer_m_s, expected, rel=1e-4, what="the plate speed at impact [m/s]",
+                    hint="Write Eq. 13 with V_ba = gT/2 and V_bf = -gT/2 and solve for V_Lf.")
+
+
+def ex5_heavy_plate_error(mass_ratio, answer) -> CheckResult:
+    """Exercise 5.2: relative error of Eq. 13 against Eq. 12 for a 2.1 m/s ball hit by a 0.45 m/s plate."""
+    from .ball import impact
+
+    e, vl, vb = 0.65, 0.45, -2.1
+    expected = (impact(vl, vb, e, 0.0) - impact(vl, vb, e, mass_ratio)) / impact(vl, vb, e, mass_ratio)
+    return close_to(answer, expected, rel=1e-3, what=f"the relative error at m/M = {mass_ratio:g}",
+                    hint="(Eq. 13 - Eq. 12) / Eq. 12, with V_Lf = 0.45 m/s, V_bf = -2.1 m/s, e = 0.65.")
+
+
+# ----- Chapter 6 ---------------------------------------------------------------------------------
+def ex6_time_loop_gain(units, answer) -> CheckResult:
+    """Exercise 6.1: the per-bounce gain of the proportional time loop, Kp = 30, e = 0.63 (real).
+
+    A correction dV of the plate speed changes the launch speed by (1 + e) dV and the next interval
+    by 2 (1 + e) dV / g; in crank units dV = Kp e_T dY/dtheta, in plate units dV = Kp e_T.
+    """
+    from .kinematics import Linkage
+
+    k = Linkage()
+    dY = float(k.dheight(k.theta_from_displacement(k.stroke / 2)))
+    base = 30.0 * 2 * (1 + 0.63) / 9.81
+    if units not in ("crank", "plate"):
+        return CheckResult(False, "units must be 'crank' or 'plate'")
+    expected = base * dY if units == "crank" else base
+    return close_to(answer, expected, rel=2e-3, what=f"the loop gain ({units} units)",
+                    hint="Chain: e_T -> speed target -> plate speed (dY/dtheta at Y_pref) -> launch speed "
+                         "(1 + e) -> interval (2/g).")
 
 
 # ----- Chapter 7 ---------------------------------------------------------------------------------
