@@ -11,9 +11,10 @@ numpy array with one entry per run, and the runs advance together one sample ``t
   a run whose ball is above the top of the stroke at both ends cannot hit); for those, the same
   two cases as the scalar simulator (end-of-sample gap <= 0, or a grazing interior minimum) are
   bracketed and the gap's root is found by a vectorised safeguarded Newton iteration to 1e-13 s;
-* Controller 1 is applied to all runs that hit in this sample at once (:func:`controller1_step`,
-  a vectorised transcription of :func:`lifter_lib.controller1.next_targets`; a test checks that
-  they agree).
+* Controller 1 is applied to all runs that hit in this sample at once
+  (:func:`lifter_lib.controller1.step`, the same function the scalar simulator's
+  :func:`~lifter_lib.controller1.next_targets` calls for one run; its failure codes are
+  indices into :data:`_REASONS`).
 
 It follows the scalar simulator's choices line by line (``plate_start``, ``hold``, the
 "hold-speed" coast, the 1 mm/s rest speed, the ceiling, the microphone's quantisation and the
@@ -38,8 +39,8 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from .errors import LifterError, require
-from .kinematics import TWO_PI
+from .controller1 import step as controller1_step
+from .errors import require
 from .simulator import Collisions, LiftingSetup
 
 _EPS = 1e-9  # lifter_lib.rhc._EPS
@@ -151,78 +152,6 @@ def _shared_check(setups: Sequence[LiftingSetup]) -> LiftingSetup:
         require(s.motor.ts == s0.motor.ts, "all runs of a batch must share the sampling time ts")
         require(s.ball == s0.ball, "all runs of a batch must share the ball")
     return s0
-
-
-def _rising_theta(lk, Y):
-    """controller1._rising_theta, vectorised."""
-    y = Y + lk.y_min
-    K = (lk.L**2 + lk.L1**2 + y * y - lk.L2**2) / (2.0 * lk.L1)
-    r = np.clip(K / np.hypot(lk.L, y), -1.0, 1.0)
-    return np.arctan2(y, lk.L) - np.arccos(r)
-
-
-def controller1_step(k, t_last, y_last, sum_eT, sum_ey, t, Y, plate_speed, theta, omega, Hr, *,
-                     e, Kp, Ki, Kpy, Kiy, plate_units, c1):
-    """Controller 1 (Eqs. 10-21) for many runs: the vectorised form of ``next_targets``.
-
-    Arrays over runs (``plate_units`` boolean); shared options come from the Controller1Params
-    ``c1``. Returns a dict with t_hit, T_ref, Y_ref, V_ref, M_ref, Vm_ref, the new k, t_last,
-    y_last, sum_eT, sum_ey, and ``fail`` (0 = fine, else a code of :data:`BatchResult.REASONS`).
-    Every line follows the scalar function (same equations, same order of operations).
-    """
-    lk, g = c1.linkage, c1.g
-    Ypref = c1.Ypref
-    fail = np.zeros(np.shape(t), dtype=int)
-    T_meas = t - t_last
-    fail[T_meas <= 0] = 6
-    Tm = np.where(T_meas > 0, T_meas, 1.0)
-    v_out_prev = (Y - y_last + 0.5 * g * Tm * Tm) / Tm
-    V_bf = v_out_prev - g * Tm
-    r = c1.mass_ratio
-    V_ba = ((1.0 + e) * plate_speed + (r - e) * V_bf) / (1.0 + r)
-    first = k < 1
-    e_y = np.where(first, 0.0, Ypref - Y)
-    sum_ey = np.where(first, 0.0, sum_ey + e_y)
-    lo, hi = c1.y_limits
-    th_pref = float(_rising_theta(lk, np.float64(Ypref)))
-    th_lo, th_hi = float(_rising_theta(lk, np.float64(lo))), float(_rising_theta(lk, np.float64(hi)))
-    Y_ref_p = np.minimum(hi, np.maximum(lo, Ypref + Kpy * e_y + Kiy * sum_ey))
-    th_ref_c = np.minimum(th_hi, np.maximum(th_lo, th_pref + Kpy * e_y + Kiy * sum_ey))
-    th_ref = np.where(plate_units, _rising_theta(lk, Y_ref_p), th_ref_c)
-    cc = lk.L / lk.L2 - lk.L1 / lk.L2 * np.cos(th_ref)
-    sq = np.sqrt(1.0 - cc * cc)
-    Y_ref_c = lk.L1 * np.sin(th_ref) + lk.L2 * sq - lk.y_min
-    Y_ref = np.where(plate_units, Y_ref_p, Y_ref_c)
-    y_pred = Ypref if c1.predict_at == "Ypref" else Y_ref
-    disc = V_ba * V_ba - 2.0 * g * (y_pred - Y)
-    bad = (V_ba <= 0) | (disc < 0)
-    fail[(fail == 0) & bad] = 4
-    T_ref = (V_ba + np.sqrt(np.where(bad, 0.0, disc))) / g
-    V_bf_next = V_ba - g * T_ref
-    y_des = Ypref if c1.t_des_height == "Ypref" else Y_ref
-    T_des = 2.0 * np.sqrt(2.0 * g * np.maximum(Hr - y_des, 0.0)) / g
-    e_T = np.where(first, 0.0, T_des - T_meas)
-    sum_eT = np.where(first, 0.0, sum_eT + e_T)
-    if np.any(Hr <= Ypref):
-        raise LifterError(f"desired height must be above the hit height {Ypref:.4g} m")
-    V_ff = (np.sqrt(2.0 * g * (Hr - Ypref)) + e * V_bf_next) / (1.0 + e)
-    dY = lk.L1 * np.cos(th_ref) - lk.L1 * np.sin(th_ref) * cc / sq
-    V_ref_p = V_ff + Kp * e_T + Ki * sum_eT
-    Vm_ref_c = V_ff / dY + Kp * e_T + Ki * sum_eT
-    Vm_ref = np.where(plate_units, V_ref_p / dY, Vm_ref_c)
-    V_ref = np.where(plate_units, V_ref_p, Vm_ref_c * dY)
-    # choose_revolution
-    want = theta + 0.5 * (omega + Vm_ref) * T_ref
-    n = np.round((want - th_ref) / TWO_PI)
-    M_ref = th_ref + TWO_PI * n
-    for _ in range(1000):
-        behind = M_ref <= theta
-        if not np.any(behind):
-            break
-        M_ref = np.where(behind, M_ref + TWO_PI, M_ref)
-    return {"t_hit": t + T_ref, "T_ref": T_ref, "Y_ref": Y_ref, "V_ref": V_ref, "M_ref": M_ref,
-            "Vm_ref": Vm_ref, "k": k + 1, "t_last": t, "y_last": Y, "sum_eT": sum_eT, "sum_ey": sum_ey,
-            "fail": fail}
 
 
 def simulate_batch(setups: Sequence[LiftingSetup], *, input_delay: int = 0,

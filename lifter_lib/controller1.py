@@ -45,6 +45,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from .ball import G
 from .errors import LifterError, require, require_finite, require_positive
 from .kinematics import TWO_PI, Linkage
@@ -152,25 +154,6 @@ def feedforward_speed(Hr: float, Ypref: float, V_bf_next: float, e: float, g: fl
     return (math.sqrt(2.0 * g * (Hr - Ypref)) + e * V_bf_next) / (1.0 + e)
 
 
-def _rising_theta(lk: Linkage, Y: float) -> float:
-    """Inverse of Eq. 1 on the rising branch (closed form, floats)."""
-    y = Y + lk.y_min
-    K = (lk.L**2 + lk.L1**2 + y * y - lk.L2**2) / (2.0 * lk.L1)
-    r = max(-1.0, min(1.0, K / math.hypot(lk.L, y)))
-    return math.atan2(y, lk.L) - math.acos(r)
-
-
-def _dY(lk: Linkage, th: float) -> float:
-    c = lk.L / lk.L2 - lk.L1 / lk.L2 * math.cos(th)
-    s = math.sqrt(1.0 - c * c)
-    return lk.L1 * math.cos(th) - lk.L1 * math.sin(th) * c / s
-
-
-def _Y(lk: Linkage, th: float) -> float:
-    c = lk.L / lk.L2 - lk.L1 / lk.L2 * math.cos(th)
-    return lk.L1 * math.sin(th) + lk.L2 * math.sqrt(1.0 - c * c) - lk.y_min
-
-
 def choose_revolution(theta_base: float, theta_now: float, omega_now: float, omega_target: float,
                       horizon: float) -> float:
     """The cumulative target angle theta_base + 2 pi n ahead of theta_now of least plan energy.
@@ -187,70 +170,106 @@ def choose_revolution(theta_base: float, theta_now: float, omega_now: float, ome
     return target
 
 
+#: Why :func:`step` refused a run (0: fine). The batched simulator reports the same codes.
+FAIL_NO_ROOT = 4  #: Eq. 11 has no real root: the ball does not come down to the hit height
+FAIL_NOT_AFTER = 6  #: the hit is not after the previous one
+
+
+def _rising_theta_array(lk: Linkage, Y):
+    """Inverse of Eq. 1 on the rising branch for heights above the lowest point (numpy, clipped)."""
+    y = Y + lk.y_min
+    K = (lk.L**2 + lk.L1**2 + y * y - lk.L2**2) / (2.0 * lk.L1)
+    r = np.clip(K / np.hypot(lk.L, y), -1.0, 1.0)
+    return np.arctan2(y, lk.L) - np.arccos(r)
+
+
+def step(k, t_last, y_last, sum_eT, sum_ey, t, Y, plate_speed, theta, omega, Hr, *,
+         e, Kp, Ki, Kpy, Kiy, plate_units, c1: Controller1Params) -> dict:
+    """Controller 1 (Eqs. 10-21) on numpy arrays: one entry per run (0-d arrays for one run).
+
+    State (k, t_last, y_last, sum_eT, sum_ey) and measurement (t, Y, plate_speed, theta, omega,
+    Hr) broadcast together with the per-run parameters e, Kp, Ki, Kpy, Kiy and ``plate_units``
+    (True = gains read as plate corrections); the options shared by all runs come from ``c1``.
+    Returns a dict of arrays: the targets (t_hit, T_ref, Y_ref, V_ref, M_ref, Vm_ref), the
+    intermediate values (V_bf, V_ba, V_bf_next, e_T, e_y), the new state (k, t_last, y_last,
+    sum_eT, sum_ey) and ``fail`` (0, :data:`FAIL_NO_ROOT` or :data:`FAIL_NOT_AFTER`).
+    :func:`next_targets` is this function for one run; the batched simulator calls it for many.
+    """
+    lk, g, Ypref = c1.linkage, c1.g, c1.Ypref
+    if np.any(np.asarray(Hr) <= Ypref):
+        raise LifterError(f"desired height Hr = {float(np.min(Hr)):.4g} m must be above the hit height {Ypref:.4g} m")
+    # 1. the flight that just ended (from the previous hit, or the release): V_bf(k) without e
+    T_meas = t - t_last
+    fail = np.where(T_meas <= 0, FAIL_NOT_AFTER, 0)
+    Tm = np.where(T_meas > 0, T_meas, 1.0)
+    V_bf = (Y - y_last + 0.5 * g * Tm * Tm) / Tm - g * Tm
+    # 2. Eq. 13 (Eq. 12 when mass_ratio > 0), nominal e
+    r = c1.mass_ratio
+    V_ba = ((1.0 + e) * plate_speed + (r - e) * V_bf) / (1.0 + r)
+    # 6. height error (once a full bounce has been measured) and Eq. 21, in plate or crank units
+    first = k < 1
+    e_y = np.where(first, 0.0, Ypref - Y)
+    sum_ey = np.where(first, 0.0, sum_ey + e_y)
+    lo, hi = c1.y_limits
+    th_pref, th_lo, th_hi = (float(_rising_theta_array(lk, np.float64(v))) for v in (Ypref, lo, hi))
+    Y_ref_plate = np.clip(Ypref + Kpy * e_y + Kiy * sum_ey, lo, hi)
+    th_ref = np.where(plate_units, _rising_theta_array(lk, Y_ref_plate),
+                      np.clip(th_pref + Kpy * e_y + Kiy * sum_ey, th_lo, th_hi))
+    cc = lk.alpha - lk.beta * np.cos(th_ref)
+    sq = np.sqrt(1.0 - cc * cc)
+    Y_ref = np.where(plate_units, Y_ref_plate, lk.L1 * np.sin(th_ref) + lk.L2 * sq - lk.y_min)  # Eq. 1
+    # 3. Eq. 19 (= Eq. 11): when the ball comes down to the hit height
+    y_pred = Ypref if c1.predict_at == "Ypref" else Y_ref
+    disc = V_ba * V_ba - 2.0 * g * (y_pred - Y)
+    bad = (V_ba <= 0) | (disc < 0)
+    fail = np.where((fail == 0) & bad, FAIL_NO_ROOT, fail)
+    T_ref = (V_ba + np.sqrt(np.where(bad, 0.0, disc))) / g
+    V_bf_next = V_ba - g * T_ref
+    # 5. Eq. 16 and the time error
+    y_des = Ypref if c1.t_des_height == "Ypref" else Y_ref
+    T_des = 2.0 * np.sqrt(2.0 * g * np.maximum(Hr - y_des, 0.0)) / g
+    e_T = np.where(first, 0.0, T_des - T_meas)
+    sum_eT = np.where(first, 0.0, sum_eT + e_T)
+    # 4. Eqs. 14-15 (V_bf_next < 0) and Eq. 20, in plate or crank units
+    V_ff = (np.sqrt(2.0 * g * (Hr - Ypref)) + e * V_bf_next) / (1.0 + e)
+    dY = lk.L1 * np.cos(th_ref) - lk.L1 * np.sin(th_ref) * cc / sq  # dY/dtheta of Eq. 1
+    V_ref_plate = V_ff + Kp * e_T + Ki * sum_eT
+    Vm_ref_crank = V_ff / dY + Kp * e_T + Ki * sum_eT
+    Vm_ref = np.where(plate_units, V_ref_plate / dY, Vm_ref_crank)
+    V_ref = np.where(plate_units, V_ref_plate, Vm_ref_crank * dY)
+    # 7. which revolution (see choose_revolution)
+    want = theta + 0.5 * (omega + Vm_ref) * T_ref
+    M_ref = th_ref + TWO_PI * np.round((want - th_ref) / TWO_PI)
+    M_ref = M_ref + TWO_PI * np.where(M_ref <= theta, np.floor((theta - M_ref) / TWO_PI) + 1.0, 0.0)
+    M_ref = np.where(M_ref <= theta, M_ref + TWO_PI, M_ref)  # guard against rounding at the boundary
+    return {"t_hit": t + T_ref, "T_ref": T_ref, "Y_ref": Y_ref, "V_ref": V_ref, "M_ref": M_ref,
+            "Vm_ref": Vm_ref, "V_bf": V_bf, "V_ba": V_ba, "V_bf_next": V_bf_next, "e_T": e_T, "e_y": e_y,
+            "k": k + 1, "t_last": t, "y_last": Y, "sum_eT": sum_eT, "sum_ey": sum_ey, "fail": fail}
+
+
 def next_targets(state: Controller1State, meas: Measurement, params: Controller1Params):
-    """One step of Controller 1: ``(targets, new_state)`` for the hit just measured.
+    """One step of Controller 1: ``(targets, new_state)`` for the hit just measured (:func:`step`).
 
     Raises :class:`LifterError` if the ball, by the controller's model, cannot come down to the
     hit height (Eq. 11 has no real root) -- "a hit could not happen".
     """
     p = params
-    g, e, lk = p.g, p.e, p.linkage
-    # 1. the flight that just ended: from the previous hit (or the release) to this one
-    T_meas = meas.t - state.t_last
-    if T_meas <= 0:
+    out = step(state.k, state.t_last, state.y_last, state.sum_eT, state.sum_ey, meas.t, meas.Y,
+               meas.plate_speed, meas.theta, meas.omega, meas.Hr, e=p.e, Kp=p.Kp, Ki=p.Ki, Kpy=p.Kpy,
+               Kiy=p.Kiy, plate_units=p.gain_units == "plate", c1=p)
+    fail = int(out["fail"])
+    if fail == FAIL_NOT_AFTER:
         raise LifterError(f"hit at t = {meas.t:.6g} s is not after the previous one ({state.t_last:.6g} s)")
-    v_out_prev = (meas.Y - state.y_last + 0.5 * g * T_meas * T_meas) / T_meas
-    V_bf = v_out_prev - g * T_meas
-    # 2. Eq. 13 (Eq. 12 when mass_ratio > 0), nominal e
-    r = p.mass_ratio
-    V_ba = ((1.0 + e) * meas.plate_speed + (r - e) * V_bf) / (1.0 + r)
-    # 5-6. errors (only once a full bounce has been measured)
-    if state.k >= 1:
-        e_y = p.Ypref - meas.Y
-        sum_ey = state.sum_ey + e_y
-    else:
-        e_y, sum_ey = 0.0, 0.0
-    lo, hi = p.y_limits
-    # Eq. 21: the height target, in plate metres or as a crank-angle correction
-    th_pref = _rising_theta(lk, p.Ypref)
-    th_lo, th_hi = _rising_theta(lk, lo), _rising_theta(lk, hi)
-    if p.gain_units == "plate":
-        Y_ref = min(hi, max(lo, p.Ypref + p.Kpy * e_y + p.Kiy * sum_ey))
-        th_ref = _rising_theta(lk, Y_ref)
-    else:
-        th_ref = min(th_hi, max(th_lo, th_pref + p.Kpy * e_y + p.Kiy * sum_ey))
-        Y_ref = _Y(lk, th_ref)
-    # 3. Eq. 19 (Eq. 11): when the ball comes down to the hit height
-    y_pred = p.Ypref if p.predict_at == "Ypref" else Y_ref
-    disc = V_ba * V_ba - 2.0 * g * (y_pred - meas.Y)
-    if V_ba <= 0 or disc < 0:
+    if fail == FAIL_NO_ROOT:
+        y_pred = p.Ypref if p.predict_at == "Ypref" else float(out["Y_ref"])
         raise LifterError(
-            f"hit could not happen: launched at {V_ba:.4g} m/s from {meas.Y:.4g} m the ball does not "
+            f"hit could not happen: launched at {float(out['V_ba']):.4g} m/s from {meas.Y:.4g} m the ball does not "
             f"come down to {y_pred:.4g} m (Eq. 11 has no root)")
-    T_ref = (V_ba + math.sqrt(disc)) / g
-    V_bf_next = V_ba - g * T_ref
-    # Eq. 16 and the time error
-    if state.k >= 1:
-        y_des = p.Ypref if p.t_des_height == "Ypref" else Y_ref
-        T_des = 2.0 * math.sqrt(2.0 * g * max(meas.Hr - y_des, 0.0)) / g
-        e_T = T_des - T_meas
-        sum_eT = state.sum_eT + e_T
-    else:
-        e_T, sum_eT = 0.0, 0.0
-    # 4. Eqs. 14-15 and Eq. 20
-    V_ff = feedforward_speed(meas.Hr, p.Ypref, V_bf_next, e, g)
-    dY = _dY(lk, th_ref)
-    if p.gain_units == "plate":
-        V_ref = V_ff + p.Kp * e_T + p.Ki * sum_eT
-        Vm_ref = V_ref / dY
-    else:
-        Vm_ref = V_ff / dY + p.Kp * e_T + p.Ki * sum_eT
-        V_ref = Vm_ref * dY
-    # 7. which revolution
-    M_ref = choose_revolution(th_ref, meas.theta, meas.omega, Vm_ref, T_ref)
-    targets = Targets(meas.t + T_ref, T_ref, Y_ref, V_ref, M_ref, Vm_ref, V_bf, V_ba, V_bf_next, e_T, e_y)
-    return targets, Controller1State(state.k + 1, meas.t, meas.Y, sum_eT, sum_ey)
+    f = {key: float(v) for key, v in out.items()}
+    targets = Targets(f["t_hit"], f["T_ref"], f["Y_ref"], f["V_ref"], f["M_ref"], f["Vm_ref"], f["V_bf"],
+                      f["V_ba"], f["V_bf_next"], f["e_T"], f["e_y"])
+    return targets, Controller1State(state.k + 1, f["t_last"], f["y_last"], f["sum_eT"], f["sum_ey"])
 
 
-__all__ = ["Controller1Params", "Controller1State", "Measurement", "Targets", "next_targets",
+__all__ = ["Controller1Params", "Controller1State", "Measurement", "Targets", "next_targets", "step",
            "feedforward_speed", "choose_revolution"]
