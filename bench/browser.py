@@ -10,7 +10,7 @@ directions); a view's latency_ms is the slowest of its moves. Screenshots go to 
 The budget is 300 ms per view. A baseline view (one small line plot) runs on the same server,
 to separate the pipeline's share from the chapter's drawing. The last line printed is one JSON object:
 {"views": [{"notebook", "cell", "slider", "from", "to", "changed", "latency_ms", "median_ms",
-            "moves_ms"}, ...],
+            "moves_ms", "ratio_to_budget", "ratio_to_baseline", ...}, ...], "max_ratio_to_budget",
  "baseline": {...},
  "max_latency_ms", "budget_ms", "within_budget", "chapters": [...], "screenshots": [...]}.
 The driver is shared with tests/test_browser.py (tests/browser_support.py).
@@ -54,6 +54,9 @@ def main(argv: list[str]) -> int:
     out = summary([r for r in results if r.notebook != FIXTURE_NAME])
     bl = summary([r for r in results if r.notebook == FIXTURE_NAME])["views"]
     out["baseline"] = {"what": "one small line plot, same pipeline", **bl[0]} if bl else None
+    if bl and bl[0]["median_ms"]:
+        for v in out["views"]:  # how many times the pipeline's own cost each view takes
+            v["ratio_to_baseline"] = round(v["median_ms"] / bl[0]["median_ms"], 2) if v["median_ms"] else None
     for v in out["views"]:
         print(f"{v['notebook']:32s} cell {v['cell']:3d}  {v['slider']:24s} "
               f"max {v['latency_ms']} ms, median {v['median_ms']} ms, moves {v['moves_ms']}",

@@ -41,6 +41,7 @@ LAB_SETTINGS = {
 
 CELL_TIMEOUT_S = 300      # longest a single chapter may take to run all its cells
 REDRAW_TIMEOUT_S = 30     # longest a slider move may take to redraw its figure
+BUDGET_MS = 300           # issue 7: slider move to redrawn figure, per view
 MAX_STEPS = 15            # key presses tried until a view's figure differs
 
 
@@ -492,9 +493,12 @@ def summary(results: list[ChapterResult]) -> dict:
               "latency_ms": max(v.latencies_ms) if v.latencies_ms else None,
               "median_ms": statistics.median(v.latencies_ms) if v.latencies_ms else None,
               "moves_ms": v.latencies_ms} for r in results for v in r.views]
+    for v in views:  # the ratio bench scripts print: slowest redraw / the 300 ms budget
+        v["ratio_to_budget"] = None if v["latency_ms"] is None else round(v["latency_ms"] / BUDGET_MS, 3)
     lat = [v["latency_ms"] for v in views if v["latency_ms"] is not None]
     return {"views": views, "max_latency_ms": max(lat) if lat else None,
-            "budget_ms": 300, "within_budget": bool(lat) and max(lat) < 300,
+            "budget_ms": BUDGET_MS, "within_budget": bool(lat) and max(lat) < BUDGET_MS,
+            "max_ratio_to_budget": round(max(lat) / BUDGET_MS, 3) if lat else None,
             "chapters": [{"notebook": r.notebook, "run_all_s": round(r.run_s, 2),
                           "errors": r.errors, "dialogs": r.dialogs} for r in results],
             "screenshots": [s for r in results for s in r.screenshots]}
