@@ -19,16 +19,19 @@ def _text(capsys):
 @pytest.mark.parametrize("which", ["min", "max"])
 def test_callbacks_at_slider_limits(make, which, capsys):
     app = make()
+    capsys.readouterr()  # the first draw, made when the app is built
     kw = {w._kwarg: getattr(w, which) for w in app.kwargs_widgets}
     app.f(**kw)  # the callback itself: any exception other than LifterError would propagate
     out = _text(capsys)
-    assert out == "" or out.startswith("Cannot simulate:")
-    assert plt.get_fignums() or out
-    plt.close("all")
+    # either a message, or one figure shown (lifter_lib.widgets.show displays a PNG; outside a
+    # kernel IPython's display prints the Image's repr)
+    assert out.startswith("Cannot simulate:") or out.startswith("<IPython.core.display.Image object>")
+    assert not plt.get_fignums()  # the shown figure was closed
 
 
 def test_bad_combination_is_a_message(capsys):
     app = lifting_app()
+    capsys.readouterr()  # the first draw, made when the app is built
     kw = {w._kwarg: w.value for w in app.kwargs_widgets}
     kw["hr1"] = 0.01  # below Y_pref: the setup refuses it
     app.f(**kw)

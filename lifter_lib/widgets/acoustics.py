@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import acoustics as A
 from ..errors import LifterError
+from . import show
 
 
 def summary(a: A.Analysis) -> str:
@@ -46,8 +47,7 @@ def analyze_and_show(source, name=None, channel=None):
         print(f"Cannot analyse this recording: {exc}")
         return None
     print(summary(a))
-    plot_analysis(a)
-    plt.show()
+    show(plot_analysis(a))
     return a
 
 
@@ -97,7 +97,7 @@ def detector_explorer(rec: A.Recording, truth=None):
 
     truth = None if truth is None else np.asarray(truth, dtype=float)
 
-    def show(threshold_db=12.0, hold_off_ms=25.0, jump_db=9.0):
+    def redraw(threshold_db=12.0, hold_off_ms=25.0, jump_db=9.0):
         try:
             s = A.DetectorSettings(threshold_db=threshold_db, hold_off_s=hold_off_ms / 1000, jump_db=jump_db)
             imp = A.detect_impacts(rec, s)
@@ -123,10 +123,10 @@ def detector_explorer(rec: A.Recording, truth=None):
                       f"(95 % {r.ci95[0]:.4f} .. {r.ci95[1]:.4f})")
             except LifterError as exc:
                 print(f"e from {label}: {exc}")
-        plt.show()
+        show(fig)
 
     return W.interactive(
-        show,
+        redraw,
         threshold_db=W.FloatSlider(value=12.0, min=0.0, max=60.0, step=1.0, description="threshold [dB]",
                                    continuous_update=False, style={"description_width": "initial"}),
         hold_off_ms=W.FloatSlider(value=25.0, min=0.5, max=200.0, step=0.5, description="hold-off [ms]",

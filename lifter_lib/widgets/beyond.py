@@ -8,6 +8,7 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 
 from ..errors import LifterError
+from . import show
 
 
 def _slider(value, lo, hi, step, label):
@@ -51,7 +52,7 @@ def gains_app(duration: float = 16.0) -> W.Widget:
         if r.status == "lost":
             a2.set_title(f"lost at {r.lost_time:.2f} s: {r.lost_reason[:70]}", fontsize=9)
         fig.tight_layout()
-        plt.show()
+        show(fig)
 
     out = W.interactive_output(draw, {"Kp": kp, "Ki": ki, "Kpy": kpy, "Kiy": kiy, "e_real": er,
                                       "gain_units": units})

@@ -8,6 +8,7 @@ can be called directly (the tests do).
 from __future__ import annotations
 
 from ..errors import LifterError
+from . import show
 
 HOLDS = ("mid", "mean", "start")
 
@@ -19,7 +20,6 @@ def rhc_view(alpha=0.3, N=10, ts_ms=5.0, T=0.5, yT_pi=4.0, vT_pi=5.3, y0_pi=2.0,
     Angles are given in multiples of pi rad, speeds in multiples of pi rad/s, ts in ms.
     Returns the figure, or None (after printing the message) when a value is out of range.
     """
-    import matplotlib.pyplot as plt
 
     from ..plots.control import plot_runs
     from ..rhc import PRINTED_PI, Scenario
@@ -35,7 +35,7 @@ def rhc_view(alpha=0.3, N=10, ts_ms=5.0, T=0.5, yT_pi=4.0, vT_pi=5.3, y0_pi=2.0,
     fig.suptitle(f"final speed error: classical {ol.final_speed_error:+.3f} rad/s, "
                  f"RH {rh.final_speed_error:+.3f} rad/s", fontsize=10)
     fig.tight_layout()
-    plt.show()
+    show(fig)
     return fig
 
 
@@ -72,7 +72,6 @@ def rhc_app(scenario=None):
 
 def division_view(N_small=4, N_large=10, alpha=0.3, ts_ms=5.0, hold="mid"):
     """Fig. 7 for any two division numbers: speed and input of the RH control from rest."""
-    import matplotlib.pyplot as plt
 
     from ..plots.control import plot_runs
     from ..rhc import FIG7
@@ -90,7 +89,7 @@ def division_view(N_small=4, N_large=10, alpha=0.3, ts_ms=5.0, hold="mid"):
                     for k, r in runs.items())
     fig.suptitle(txt, fontsize=9)
     fig.tight_layout()
-    plt.show()
+    show(fig)
     return fig
 
 
@@ -112,7 +111,6 @@ def division_app():
 
 def open_loop_view(alpha=0.3, a=1.0, T=0.5):
     """Chapter 2: the open-loop plan of Fig. 6's boundary values applied to plants with pole alpha."""
-    import matplotlib.pyplot as plt
 
     from ..plots.control import plot_runs
     from ..rhc import FIG6
@@ -130,7 +128,7 @@ def open_loop_view(alpha=0.3, a=1.0, T=0.5):
     fig.suptitle(f"open loop, α = {alpha:g}: final angle error {last.final_angle_error:+.3f} rad, "
                  f"speed error {last.final_speed_error:+.3f} rad/s", fontsize=10)
     fig.tight_layout()
-    plt.show()
+    show(fig)
     return fig
 
 

@@ -9,12 +9,12 @@ from __future__ import annotations
 from dataclasses import replace
 
 import ipywidgets as W
-import matplotlib.pyplot as plt
 
 from ..errors import LifterError
 from ..motor import Motor
 from ..plots.lifting import plot_run
 from ..simulator import preset, simulate
+from . import show
 
 
 def _slider(value, lo, hi, step, label, fmt=".3g"):
@@ -43,8 +43,7 @@ def lifting_app(base="fig11"):
         except LifterError as exc:
             print(f"Cannot simulate: {exc}")
             return
-        plot_run(r)
-        plt.show()
+        show(plot_run(r))
 
     return W.interactive(
         run,
@@ -70,8 +69,7 @@ def open_control_app():
         except LifterError as exc:
             print(f"Cannot simulate: {exc}")
             return
-        plot_run(r, title=f"constant crank speed {crank_speed:g} rad/s: {r.status}, {len(r.collisions)} hits")
-        plt.show()
+        show(plot_run(r, title=f"constant crank speed {crank_speed:g} rad/s: {r.status}, {len(r.collisions)} hits"))
 
     return W.interactive(
         run,

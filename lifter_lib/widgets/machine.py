@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import LifterError
 from ..kinematics import Linkage
 from ..plots import machine as plots
+from . import show
 
 
 def mechanism_app(linkage: Linkage | None = None) -> W.Widget:
@@ -33,7 +34,7 @@ def mechanism_app(linkage: Linkage | None = None) -> W.Widget:
         ax.axvline(theta_deg, color="k", lw=1)
         ax.plot(theta_deg, 1e3 * k.displacement(th), "ko")
         fig.tight_layout()
-        plt.show()
+        show(fig)
 
     out = W.interactive_output(draw, {"theta_deg": theta, "L2": rod})
     return W.VBox([W.HBox([theta, rod]), out])
