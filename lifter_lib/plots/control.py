@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import fixed_layout
+
 
 def _axes(n, axes=None, figsize=None, sharex=True):
     import matplotlib.pyplot as plt
@@ -44,7 +46,7 @@ def plot_horizons(T: float = 0.5, N: int = 4, axes=None):
     ax_b.set_title(f"(b) paper: horizon T - i dh shrinks to the fixed end T (dh = {dh:g} s)")
     ax_b.set_xlabel("time t [s]")
     ax_a.set_xlim(-0.02 * T, 2 * T)
-    fig.tight_layout()
+    fixed_layout(fig, left=0.1, bottom=0.12, top=0.92, hspace=0.45)
     return fig, [ax_a, ax_b]
 
 
@@ -83,7 +85,8 @@ def plot_runs(runs: dict, axes=None, quantities=("speed", "angle", "input"), sho
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("time t [s]")
-    fig.tight_layout()
+    fixed_layout(fig, left=0.13, bottom=0.3 / fig.get_figheight() + 0.05, top=1 - 0.55 / fig.get_figheight(),
+                 hspace=0.25)
     return fig, axes
 
 
@@ -101,5 +104,6 @@ def plot_plan(plan, n: int = 201, axes=None, label=None):
     axes[-1].set_xlabel("time t [s]")
     if label is not None:
         axes[0].legend(fontsize=8)
-    fig.tight_layout()
+    fixed_layout(fig, left=0.13, bottom=0.3 / fig.get_figheight() + 0.05, top=1 - 0.55 / fig.get_figheight(),
+                 hspace=0.25)
     return fig, axes

@@ -9,6 +9,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from . import fixed_layout
+
 
 def _ax(ax):
     if ax is None:
@@ -81,7 +83,7 @@ def plot_run(result, title=None):
         ax.set_xlabel("")
     status = result.status if result.status == "lifting" else f"lost at {result.lost_time:.2f} s: {result.lost_reason}"
     fig.suptitle(title or f"{len(result.collisions)} hits, {status}", fontsize=10)
-    fig.tight_layout()
+    fixed_layout(fig, left=0.1, bottom=0.07, top=0.94, hspace=0.15)
     return fig
 
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import acoustics as A
 from ..errors import LifterError
+from ..plots import fixed_layout
 from . import show
 
 
@@ -104,7 +105,8 @@ def detector_explorer(rec: A.Recording, truth=None):
         except LifterError as exc:
             print(f"Cannot detect: {exc}")
             return
-        fig, ax = plt.subplots(figsize=(9, 3), layout="constrained")
+        fig, ax = plt.subplots(figsize=(9, 3))
+        fixed_layout(fig, left=0.08, bottom=0.16, top=0.88)
         plot_signal(rec, imp, truth=truth, ax=ax)
         line = f"{len(imp)} impacts detected"
         if truth is not None:

@@ -8,6 +8,7 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 
 from ..errors import LifterError
+from ..plots import fixed_layout
 from . import show
 
 
@@ -51,7 +52,7 @@ def gains_app(duration: float = 16.0) -> W.Widget:
         plots.apex_sequences([r.collisions], [f"simulated ({r.status})"], ax=a2, hr=(hr_t, hr_h))
         if r.status == "lost":
             a2.set_title(f"lost at {r.lost_time:.2f} s: {r.lost_reason[:70]}", fontsize=9)
-        fig.tight_layout()
+        fixed_layout(fig, left=0.08, right=0.98, bottom=0.13, top=0.9, wspace=0.22)
         show(fig)
 
     out = W.interactive_output(draw, {"Kp": kp, "Ki": ki, "Kpy": kpy, "Kiy": kiy, "e_real": er,

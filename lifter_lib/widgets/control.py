@@ -34,7 +34,6 @@ def rhc_view(alpha=0.3, N=10, ts_ms=5.0, T=0.5, yT_pi=4.0, vT_pi=5.3, y0_pi=2.0,
     fig, _ = plot_runs({"classical (open loop)": ol, f"RH control, N = {sc.N}": rh})
     fig.suptitle(f"final speed error: classical {ol.final_speed_error:+.3f} rad/s, "
                  f"RH {rh.final_speed_error:+.3f} rad/s", fontsize=10)
-    fig.tight_layout()
     show(fig)
     return fig
 
@@ -88,7 +87,6 @@ def division_view(N_small=4, N_large=10, alpha=0.3, ts_ms=5.0, hold="mid"):
     txt = ", ".join(f"{k}: error {r.final_speed_error:+.3f} rad/s, last slope {r.last_interval_slope:.0f} V/s"
                     for k, r in runs.items())
     fig.suptitle(txt, fontsize=9)
-    fig.tight_layout()
     show(fig)
     return fig
 
@@ -127,7 +125,6 @@ def open_loop_view(alpha=0.3, a=1.0, T=0.5):
     last = list(runs.values())[-1]
     fig.suptitle(f"open loop, α = {alpha:g}: final angle error {last.final_angle_error:+.3f} rad, "
                  f"speed error {last.final_speed_error:+.3f} rad/s", fontsize=10)
-    fig.tight_layout()
     show(fig)
     return fig
 

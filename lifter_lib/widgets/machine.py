@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import LifterError
 from ..kinematics import Linkage
+from ..plots import fixed_layout
 from ..plots import machine as plots
 from . import show
 
@@ -33,7 +34,7 @@ def mechanism_app(linkage: Linkage | None = None) -> W.Widget:
         ax, ax2 = plots.height_and_slope(k, ax=a2)
         ax.axvline(theta_deg, color="k", lw=1)
         ax.plot(theta_deg, 1e3 * k.displacement(th), "ko")
-        fig.tight_layout()
+        fixed_layout(fig, left=0.07, right=0.93, bottom=0.13, top=0.9, wspace=0.35)
         show(fig)
 
     out = W.interactive_output(draw, {"theta_deg": theta, "L2": rod})
