@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -97,6 +98,12 @@ class Controller1Params:
         """Heights the targets are kept within [m above the lowest point]."""
         s = self.linkage.stroke
         return self.y_margin * s, (1.0 - self.y_margin) * s
+
+    @cached_property
+    def theta_refs(self) -> tuple[float, float, float]:
+        """Crank angles (rising branch) of Y_pref and of the two ends of the usable stroke [rad]."""
+        lo, hi = self.y_limits
+        return tuple(float(_rising_theta_array(self.linkage, np.float64(v))) for v in (self.Ypref, lo, hi))
 
     def without_feedback(self) -> Controller1Params:
         return replace(self, Kp=0.0, Ki=0.0, Kpy=0.0, Kiy=0.0)
@@ -211,7 +218,7 @@ def step(k, t_last, y_last, sum_eT, sum_ey, t, Y, plate_speed, theta, omega, Hr,
     e_y = np.where(first, 0.0, Ypref - Y)
     sum_ey = np.where(first, 0.0, sum_ey + e_y)
     lo, hi = c1.y_limits
-    th_pref, th_lo, th_hi = (float(_rising_theta_array(lk, np.float64(v))) for v in (Ypref, lo, hi))
+    th_pref, th_lo, th_hi = c1.theta_refs
     Y_ref_plate = np.clip(Ypref + Kpy * e_y + Kiy * sum_ey, lo, hi)
     th_ref = np.where(plate_units, _rising_theta_array(lk, Y_ref_plate),
                       np.clip(th_pref + Kpy * e_y + Kiy * sum_ey, th_lo, th_hi))
