@@ -19,7 +19,7 @@ import numpy as np
 import soundfile as sf
 
 from lifter_lib.ball import Ball
-from lifter_lib.kinematics import Linkage
+from lifter_lib.simulator import preset, simulate
 from lifter_lib.synth import PlateSound, drop_impacts, render
 
 SAMPLE_RATE = 48_000
@@ -48,65 +48,33 @@ def drop_test(out: Path) -> list[Path]:
     return _write(out, "drop_test", x, truth)
 
 
-def lifting_impacts(omega: float, e: float, drop_height: float, release_time: float, duration: float,
-                    linkage: Linkage | None = None, theta0: float = 0.0, g: float = 9.81):
-    """A ball on a plate driven by Eq. 1 at constant crank speed ``omega`` [rad/s].
-
-    Heights are measured from the plate's lowest point. The ball flies exactly (no drag) between
-    hits; at a hit it leaves with v_out = (1 + e) v_plate - e v_in (plate far heavier than the
-    ball, Eq. 13). Hits are found by scanning the gap ball - plate in 0.1 ms steps and refining
-    the sign change by bisection. Returns hit times, relative impact speeds |v_in - v_plate|.
-    """
-    linkage = linkage or Linkage()
-
-    def plate(t):
-        return linkage.displacement(theta0 + omega * t)
-
-    def plate_v(t):
-        return linkage.plate_speed(theta0 + omega * t, omega)
-
-    t_hit, y_hit, v_hit = release_time, drop_height, 0.0
-    times, rel = [], []
-    step = 1e-4
-    while True:
-        ts = t_hit + step * np.arange(1, int(2.0 / step))
-        gap = y_hit + v_hit * (ts - t_hit) - 0.5 * g * (ts - t_hit) ** 2 - plate(ts)
-        below = np.flatnonzero(gap <= 0)
-        if below.size == 0:
-            raise RuntimeError("no hit within 2 s")
-        j = below[0]
-        lo, hi = (ts[j - 1] if j > 0 else t_hit), ts[j]
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            gm = y_hit + v_hit * (mid - t_hit) - 0.5 * g * (mid - t_hit) ** 2 - plate(mid)
-            lo, hi = (mid, hi) if gm > 0 else (lo, mid)
-        t = 0.5 * (lo + hi)
-        if t > release_time + duration:
-            break
-        v_in = v_hit - g * (t - t_hit)
-        vp = plate_v(t)
-        times.append(t)
-        rel.append(abs(v_in - vp))
-        t_hit, y_hit, v_hit = t, float(plate(t)), (1 + e) * vp - e * v_in
-    return np.array(times), np.array(rel)
-
-
 def lifting_run(out: Path) -> list[Path]:
-    """Fig. 3 (a stand-in): constant crank speed, microphone + plate-position channels."""
-    seed, e, omega, h0, duration = 1993, 0.65, 17.0, 0.25, 4.0
-    link = Linkage()
-    times, rel = lifting_impacts(omega, e, h0, 0.2, duration - 0.4, link)
+    """Fig. 3 (a stand-in): the hybrid simulator's open-loop preset, microphone + plate channels.
+
+    ``lifter_lib.simulator`` runs its ``open-loop`` preset (crank at constant speed, Section 2.2)
+    for the hits and the crank angle; this script only renders them. The recording starts 0.2 s
+    before the release, with the crank already turning at its constant speed.
+    """
+    seed, duration, lead = 1993, 4.0, 0.2
+    setup = preset("open-loop", duration=duration - lead)
+    r = simulate(setup)
+    link = setup.c1.linkage
+    c = r.collisions
+    times = c.time + lead
+    rel = np.abs(c.ball_speed_before - c.plate_speed)
     n = int(round(duration * SAMPLE_RATE))
-    t = np.arange(n) / SAMPLE_RATE
-    pos = link.displacement(omega * t)
+    ts = np.arange(n) / SAMPLE_RATE - lead
+    omega = float(setup.crank_speed)
+    angle = np.where(ts < 0, r.crank_angle[0] + omega * ts, np.interp(ts, r.t, r.crank_angle))
+    pos = link.displacement(angle)
     x = render(times, rel, SAMPLE_RATE, duration=duration, seed=seed, plate_position=pos,
                position_range=(0.0, link.stroke))
     truth = {
         "synthesized": True,
-        "what": "constant-speed lifting run (a stand-in for Fig. 3): plate by Eq. 1 at constant crank "
-                "speed, ball in exact drag-free flight between hits, v_out = (1+e) v_plate - e v_in",
-        "sample_rate": SAMPLE_RATE, "seed": seed, "e": e, "crank_speed_rad_s": omega,
-        "crank_angle_at_t0_rad": 0.0, "drop_height_m": h0, "release_time_s": 0.2,
+        "what": "constant-speed lifting run (a stand-in for Fig. 3): lifter_lib.simulator's open-loop "
+                "preset (Eq. 1 plate at constant crank speed, exact drag-free flight, Eq. 13 impacts), rendered",
+        "sample_rate": SAMPLE_RATE, "seed": seed, "e": setup.e_real, "crank_speed_rad_s": omega,
+        "drop_height_m": setup.release_height, "release_time_s": lead,
         "heights_from": "plate's lowest point",
         "channels": ["microphone", "plate position (potentiometer-like, -0.9 at the lowest point, +0.9 at the top)"],
         "subtype": "PCM_16",
