@@ -20,8 +20,8 @@ from lifter_lib.errors import LifterError
 from lifter_lib.student import BEGIN, CODE_STUB, END, build_student_versions, student_notebook
 
 
-def _solution_lines(nb) -> set[str]:
-    """The non-blank lines strictly between BEGIN and END markers, over all cells."""
+def _lines(nb, inside_solutions: bool) -> set[str]:
+    """Stripped lines inside (or outside) the BEGIN/END solution regions, over all cells."""
     lines, inside = set(), False
     for c in nb.cells:
         for ln in c.source.splitlines():
@@ -29,23 +29,19 @@ def _solution_lines(nb) -> set[str]:
                 inside = True
             elif ln.strip().startswith(END):
                 inside = False
-            elif inside and ln.strip():
+            elif inside == inside_solutions and (ln.strip() or not inside_solutions):
                 lines.add(ln.strip())
     return lines
+
+
+def _solution_lines(nb) -> set[str]:
+    """The non-blank lines strictly between BEGIN and END markers."""
+    return _lines(nb, True)
 
 
 def _other_lines(nb) -> set[str]:
     """Lines outside the solution regions (they may legitimately repeat a solution line)."""
-    lines, inside = set(), False
-    for c in nb.cells:
-        for ln in c.source.splitlines():
-            if ln.strip().startswith(BEGIN):
-                inside = True
-            elif ln.strip().startswith(END):
-                inside = False
-            elif not inside:
-                lines.add(ln.strip())
-    return lines
+    return _lines(nb, False)
 
 
 @pytest.fixture(scope="module")
