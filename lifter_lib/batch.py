@@ -454,19 +454,14 @@ def simulate_batch(setups: Sequence[LiftingSetup], *, input_delay: int = 0,
             tm_ = tc.copy()
             if mic_rate is not None:
                 tm_ = np.ceil(tc * mic_rate - 1e-9) / mic_rate
-            jc = jit[c]
-            if np.any(jc > 0):
-                w = jc > 0
-                cw = c[w]
-                tm_[w] = tm_[w] + jc[w] * Z[cw, zpos[cw]]
-                zpos[cw] += 1
+            # sensor noise: the next normal draw of each noisy run (the scalar simulator's order)
             ym = yc.copy()
-            pc = pot[c]
-            if np.any(pc > 0):
-                w = pc > 0
-                cw = c[w]
-                ym[w] = yc[w] + pc[w] * Z[cw, zpos[cw]]
-                zpos[cw] += 1
+            for values, sigma in ((tm_, jit[c]), (ym, pot[c])):
+                w = sigma > 0
+                if np.any(w):
+                    cw = c[w]
+                    values[w] += sigma[w] * Z[cw, zpos[cw]]
+                    zpos[cw] += 1
             Hr = hr_at(tm_)
             slot = nh[c]
             require(bool(np.all(slot < max_hits)), "batched simulator: more hits than expected")

@@ -257,23 +257,25 @@ class ShrinkingHorizon:
     def active(self) -> bool:
         return self._target is not None
 
+    def _replan(self, t: float, x) -> None:
+        _, yT, vT, tf = self._target
+        C1, C2 = coefficients(x[0], x[1], yT, vT, tf - t, self.a_model)
+        self._plan = (float(C1), float(C2), t)
+        self.replans.append(t)
+
     def input(self, t: float, x) -> float:
         if self._target is None:
             return 0.0
-        t0, yT, vT, tf = self._target
+        t0, _, _, tf = self._target
         if t >= tf - _EPS:
             if self.after_final == "hold-speed" or self._plan is None:
                 return 0.0
         elif self._next < self.N and t >= t0 + self._next * (tf - t0) / self.N - _EPS:
-            C1, C2 = coefficients(x[0], x[1], yT, vT, tf - t, self.a_model)
-            self._plan = (float(C1), float(C2), t)
-            self.replans.append(t)
+            self._replan(t, x)
             while self._next < self.N and t >= t0 + self._next * (tf - t0) / self.N - _EPS:
                 self._next += 1
         if self._plan is None:
-            C1, C2 = coefficients(x[0], x[1], yT, vT, tf - t, self.a_model)
-            self._plan = (float(C1), float(C2), t)
-            self.replans.append(t)
+            self._replan(t, x)
         C1, C2, tp = self._plan
         return float(held_input(C1, C2, self.a_model, t - tp, self.ts, self.hold))
 
