@@ -33,7 +33,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import signal as sps
 
 from ..errors import (
     LifterError,
@@ -227,6 +226,7 @@ class Envelope:
 
 def band_sos(sample_rate: float, low_hz: float, high_hz: float, order: int = 2):
     """Second-order sections of the detector's Butterworth band-pass (high edge <= 0.45 fs)."""
+    from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
     high = min(high_hz, 0.45 * sample_rate)
     require(low_hz < high, f"band {low_hz:g}-{high_hz:g} Hz does not fit a {sample_rate:g} Hz recording")
     return sps.butter(order, [low_hz, high], btype="bandpass", fs=sample_rate, output="sos")
@@ -264,6 +264,7 @@ class EnvelopeBuilder:
         """Feed the next block (float64, ``(n, channels)``)."""
         if block.shape[0] == 0:
             return
+        from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
         if self.zi is None:
             self.first = block[0].copy()
             self.zi = sps.sosfilt_zi(self.sos)[:, :, None] * self.first[None, None, :]

@@ -21,7 +21,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import stats
 
 from ..ball.flight import Ball, G
 from ..errors import (
@@ -194,6 +193,7 @@ def fit_log_intervals(intervals) -> tuple[float, tuple[float, float]]:
     b = float(np.sum(kc * (y - y.mean())) / np.sum(kc * kc))
     resid = y - y.mean() - b * kc
     se = math.sqrt(float(np.sum(resid * resid)) / (T.size - 2) / float(np.sum(kc * kc)))
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     tq = stats.t.ppf(0.975, T.size - 2)
     with np.errstate(over="ignore"):
         out = float(np.exp(b)), (float(np.exp(b - tq * se)), float(np.exp(b + tq * se)))
@@ -368,6 +368,7 @@ def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True
     v_down = np.asarray(v_down, dtype=float)
     le = np.log(v_up[1:] / v_down[:-1])
     m = float(le.mean())
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     half = stats.t.ppf(0.975, le.size - 1) * le.std(ddof=1) / math.sqrt(le.size)
     require(math.isfinite(m) and math.isfinite(half), "the flights with drag cannot be computed for these intervals")
     e_drag = math.exp(m)
@@ -510,6 +511,7 @@ def speed_dependent_restitution(times, ball: Ball = BALL_IN_AIR) -> SpeedDepende
     _require_bounces(res, "fitting e against the impact speed")
     v = res.landing_speeds[:-1]
     ek = res.drag_ratios
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     fit = stats.linregress(v, ek)
     tq = stats.t.ppf(0.975, v.size - 2)
     return SpeedDependence(v, ek, float(fit.intercept), float(fit.slope),
@@ -656,6 +658,7 @@ class DriftComparison:
 
 
 def _slope(y: np.ndarray) -> tuple[float, float]:
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     fit = stats.linregress(np.arange(y.size), y)
     return float(fit.slope), float(fit.stderr)
 
@@ -708,6 +711,7 @@ def compare_drift(times, ball: Ball = BALL_IN_AIR) -> DriftComparison:
         r = T[1:] / T[:-1]
         models.append(DriftModel(name, r, _slope(r)[0], float(np.sqrt(np.mean((r - obs) ** 2)))))
     s, se = _slope(obs)
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     tq = stats.t.ppf(0.975, obs.size - 2)
     return DriftComparison(obs, s, (s - tq * se, s + tq * se), tuple(models), sp)
 

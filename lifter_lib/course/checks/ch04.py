@@ -6,7 +6,6 @@ import json
 import math
 
 import numpy as np
-from scipy import stats
 
 from ...sound import (
     DetectorSettings,
@@ -52,6 +51,7 @@ def _slip_ratio_mean(times):
 
 def _slip_normal(times):
     T = np.diff(np.asarray(times, float))
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     fit = stats.linregress(np.arange(T.size), np.log(T))
     return float(np.exp(fit.slope)), (float(np.exp(fit.slope - 1.96 * fit.stderr)),
                                      float(np.exp(fit.slope + 1.96 * fit.stderr)))
@@ -60,6 +60,7 @@ def _slip_normal(times):
 def _slip_times_not_intervals(times):
     t = np.asarray(times, float)
     t = t - t[0] + 1e-3
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     fit = stats.linregress(np.arange(t.size), np.log(t))
     tq = stats.t.ppf(0.975, t.size - 2)
     return float(np.exp(fit.slope)), (float(np.exp(fit.slope - tq * fit.stderr)),
@@ -73,6 +74,7 @@ def _slip_no_exp(times):
 
 def _slip_dof(times):
     T = np.diff(np.asarray(times, float))
+    from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
     fit = stats.linregress(np.arange(T.size), np.log(T))
     tq = stats.t.ppf(0.975, T.size - 1)
     return float(np.exp(fit.slope)), (float(np.exp(fit.slope - tq * fit.stderr)),
