@@ -14,6 +14,7 @@ files in the same temporary folder.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import secrets
@@ -25,6 +26,11 @@ import time
 import urllib.request
 from dataclasses import dataclass, field
 from pathlib import Path
+
+try:
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+except ImportError:  # missing_requirements() says so, and no driver is started
+    PlaywrightTimeout = TimeoutError
 
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -214,8 +220,7 @@ _JS_STATUS = """() => {
 # when the cell's output area shows a redrawn image (a new <img>, or a new src on one) and the
 # image has been decoded. ``differs`` says whether the new image's data differs from every image
 # shown before, i.e. whether the figure changed (a redraw can repeat the same picture).
-_JS_ARM = """([cell, idx]) => {
-  const cellEl = document.querySelectorAll('.jp-Notebook .jp-Cell')[cell];
+_JS_ARM = """([cellEl, idx]) => {
   const handle = cellEl.querySelectorAll('.widget-slider')[idx].querySelector('.noUi-handle');
   const out = cellEl.querySelector('.jp-Cell-outputArea') || cellEl;
   const imgs = Array.from(out.querySelectorAll('img'));
@@ -240,6 +245,10 @@ _JS_ARM = """([cell, idx]) => {
   obs.observe(out, {subtree: true, childList: true, attributes: true, attributeFilter: ['src']});
   return imgs.length;
 }"""
+
+
+# Has a slider's readout moved away from ``value``?
+_JS_READOUT_MOVED = "([readout, value]) => readout.innerText.trim() !== value"
 
 
 # Once the kernel is idle again: do the images now shown differ from those before the move?
@@ -301,15 +310,16 @@ class ChapterResult:
     views: list[ViewResult] = field(default_factory=list)
     screenshots: list[str] = field(default_factory=list)
     dialogs: list[str] = field(default_factory=list)
+    widget_cells: list[int] = field(default_factory=list)  # cells whose output holds a widget
 
 
 class LabDriver:
     """One headless Chromium on one :class:`LabServer`; open chapters one at a time."""
 
-    extra_args: tuple[str, ...] = ()                # further Chromium flags (a subclass's)
-
-    def __init__(self, server: LabServer, shots: Path, moves: int = 1, kernel_timings: bool = False):
+    def __init__(self, server: LabServer, shots: Path, moves: int = 1, kernel_timings: bool = False,
+                 chromium_args: tuple[str, ...] = ()):
         self.server, self.shots, self.moves = server, Path(shots), moves
+        self.chromium_args = tuple(chromium_args)  # further Chromium flags (fake_microphone_args)
         self.kernel_timings = kernel_timings  # ask each chapter's kernel for its apps' timings
         self.shots.mkdir(parents=True, exist_ok=True)
 
@@ -318,7 +328,7 @@ class LabDriver:
 
         self._pw = sync_playwright().start()
         self.browser = self._pw.chromium.launch(executable_path=chromium_path(), headless=True,
-                                                args=[*CHROMIUM_ARGS, *self.extra_args])
+                                                args=[*CHROMIUM_ARGS, *self.chromium_args])
         self.context = self.browser.new_context(viewport={"width": 1400, "height": 1000})
         self._page = None
         return self
@@ -377,8 +387,13 @@ class LabDriver:
             self._page.evaluate("() => window.jupyterapp.started")
         return self._page
 
-    def run_chapter(self, notebook: str) -> ChapterResult:
-        """Open ``notebook`` in the lab page, run it, move its sliders; close it and its kernel."""
+    @contextlib.contextmanager
+    def opened(self, notebook: str):
+        """Open ``notebook`` in the lab page and run all its cells; yield ``(page, result)``.
+
+        ``result`` holds the run's time, the cells' errors and stderr, and any dialog answered.
+        On exit the notebook is closed without a prompt and its kernel shut down.
+        """
         page = self._lab_page()
         res = ChapterResult(notebook, 0.0)
         t_open = time.monotonic()
@@ -389,22 +404,32 @@ class LabDriver:
             t0 = time.monotonic()
             self._run_all(page)
             # Run All stops at the first cell that raises: then the later cells never run
-            st = self._wait(page, lambda s: s["status"] == "idle" and (all(
+            self._wait(page, lambda s: s["status"] == "idle" and (all(
                 c is None or c["count"] is not None for c in s["cells"]) or any(
                 o.get("output_type") == "error" for c in s["cells"] if c for o in c["outputs"])),
                 "every cell to finish", CELL_TIMEOUT_S, res.dialogs)
             res.run_s = time.monotonic() - t0
             res.open_s = t0 - t_open
-            st = self._state(page)
-            for i, c in enumerate(st["cells"]):
+            cells = self._state(page)["cells"]
+            for i, c in enumerate(cells):
                 for o in (c or {}).get("outputs", []):
                     if o.get("output_type") == "error":
                         res.errors.append(f"cell {i + 1}: {o.get('ename')}: {o.get('evalue')}")
                     elif o.get("output_type") == "stream" and o.get("name") == "stderr":
                         res.stderr.append(f"cell {i + 1}: {str(o.get('text'))[:200]}")
-            widget_cells = [i for i, c in enumerate(st["cells"]) if c and any(
-                "application/vnd.jupyter.widget-view+json" in o.get("data", {})
-                for o in c["outputs"])]
+            res.widget_cells = [i for i, c in enumerate(cells) if c and any(
+                "application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in c["outputs"])]
+            yield page, res
+        finally:
+            try:
+                page.evaluate(_JS_CLOSE)
+            except Exception:  # noqa: BLE001 - a broken page is replaced for the next chapter
+                page.close()
+
+    def run_chapter(self, notebook: str) -> ChapterResult:
+        """Open ``notebook`` in the lab page, run it, move its sliders; close it and its kernel."""
+        with self.opened(notebook) as (page, res):
+            widget_cells = res.widget_cells
             self._wait_widgets(page, widget_cells)
             stem = Path(notebook).stem
             shot = self.shots / f"{stem}.png"
@@ -422,11 +447,6 @@ class LabDriver:
             if self.kernel_timings and widget_cells:
                 text = page.evaluate(_JS_KERNEL_TIMINGS)
                 res.kernel_ms = json.loads(text) if text else []
-        finally:
-            try:
-                page.evaluate(_JS_CLOSE)
-            except Exception:  # noqa: BLE001 - a broken page is replaced for the next chapter
-                page.close()
         return res
 
     def _cell_screenshot(self, page, i: int, path: Path) -> None:
@@ -463,51 +483,50 @@ class LabDriver:
         """Move every slider of view (cell) ``i`` until the figure changes; time every redraw.
 
         A small move may redraw the same picture (a detector threshold that finds the same
-        impacts over 10 dB, say), so each slider is stepped three times one way, back past the
-        start, then in bigger jumps (PageUp/PageDown are five steps), until the picture differs.
+        impacts over 10 dB, say), so each slider is stepped three times one way, then in bigger
+        jumps (PageUp/PageDown are five steps) that way and back past the start, until the
+        picture differs.
         Then the first slider is moved ``moves - 1`` more times, alternating (for the bench).
+
+        The cell's elements are looked up once, as element handles: a locator is resolved
+        from the page's root again on every use, which costs the browser more than a redraw.
         """
-        cell = page.locator(".jp-Notebook .jp-Cell").nth(i)
-        sliders = cell.locator(".widget-slider")
-        if sliders.count() == 0:
+        cell = page.locator(".jp-Notebook .jp-Cell").nth(i).element_handle()
+        sliders = cell.query_selector_all(".widget-slider")
+        if not sliders:
             return None
-        view = ViewResult(notebook, i + 1, has_figure=cell.locator(".jp-Cell-outputArea img").count() > 0)
-        for j in range(sliders.count()):
-            view.sliders.append(self._step_until_changed(page, i, j, sliders.nth(j), view.has_figure))
+        view = ViewResult(notebook, i + 1, has_figure=cell.query_selector(".jp-Cell-outputArea img") is not None)
+        for j, slider in enumerate(sliders):
+            view.sliders.append(self._step_until_changed(page, cell, j, slider, view.has_figure))
         if view.has_figure and view.sliders[0].changed:
-            handle = sliders.nth(0).locator(".noUi-handle").first
-            readout = sliders.nth(0).locator(".widget-readout").first
+            handle, readout = (sliders[0].query_selector(c) for c in (".noUi-handle", ".widget-readout"))
             keys = ["ArrowRight", "ArrowLeft"]
             for move in range(1, moves):
-                value = readout.inner_text().strip() if readout.count() else ""
-                rec, _ = self._press_and_time(page, 0, handle, readout, value,
-                                              keys[::-1] if move % 2 else keys, cell=i)
+                rec, _ = self._press_and_time(page, cell, 0, handle, readout, keys[::-1] if move % 2 else keys)
                 if rec is None or rec["t1"] is None or rec["t0"] is None:
                     break
                 view.extra_ms.append(round(rec["t1"] - rec["t0"], 1))
                 self._settled(page)
         return view
 
-    def _step_until_changed(self, page, i: int, j: int, slider, has_figure: bool) -> SliderResult:
+    def _step_until_changed(self, page, cell, j: int, slider, has_figure: bool) -> SliderResult:
         slider.scroll_into_view_if_needed()
-        lab = slider.locator(".widget-label")
-        label = lab.first.inner_text().strip() if lab.count() else f"slider {j + 1}"
-        readout = slider.locator(".widget-readout").first
-        before = readout.inner_text().strip() if readout.count() else ""
-        handle = slider.locator(".noUi-handle").first
+        label = _text(slider.query_selector(".widget-label")) or f"slider {j + 1}"
+        readout, handle = slider.query_selector(".widget-readout"), slider.query_selector(".noUi-handle")
+        before = _text(readout)
         # noUiSlider rounds its aria values (0.025 shows as "0.0"): they can only tell "at the
         # maximum" when min < max there.
         lo, now, top = (handle.get_attribute(a) for a in ("aria-valuemin", "aria-valuenow", "aria-valuemax"))
         at_max = None not in (lo, now, top) and float(lo) < float(top) and float(now) >= float(top)
         fwd, back = ("ArrowLeft", "ArrowRight") if at_max else ("ArrowRight", "ArrowLeft")
         big = {"ArrowRight": "PageUp", "ArrowLeft": "PageDown"}
-        plan = [fwd] * 3 + [back] * 6 + [big[back]] * 2 + [big[fwd]] * 4
+        plan = [fwd] * 3 + [big[fwd]] * 2 + [big[back]] * 4 + [back] * 6
         res = SliderResult(label, before, before, changed=False)
         for key in plan[:MAX_STEPS] if has_figure else []:
-            value = readout.inner_text().strip() if readout.count() else ""
-            rec, _ = self._press_and_time(page, j, handle, readout, value, [key], cell=i)
+            value = _text(readout)
+            rec, _ = self._press_and_time(page, cell, j, handle, readout, [key])
             res.steps += 1
-            if readout.count() and readout.inner_text().strip() == value:
+            if readout is not None and _text(readout) == value:
                 continue  # at a limit: the key did not move the slider
             if rec is None or rec["t1"] is None or rec["t0"] is None:
                 break  # moved, but no figure was redrawn within REDRAW_TIMEOUT_S
@@ -515,44 +534,88 @@ class LabDriver:
             if self._settled(page)["differs"]:
                 res.changed = True
                 break
-        res.value_after = readout.inner_text().strip() if readout.count() else ""
+        res.value_after = _text(readout)
         return res
 
     def _settled(self, page) -> dict:
         """Wait for the kernel to finish the redraw; compare the images with those before."""
-        deadline = time.monotonic() + 60
-        while page.evaluate(_JS_STATUS) != "idle":
-            if time.monotonic() > deadline:
-                raise TimeoutError("the kernel stayed busy for 60 s after a redraw")
-            page.wait_for_timeout(20)
+        try:
+            page.wait_for_function(f"() => ({_JS_STATUS})() === 'idle'", timeout=60_000)
+        except PlaywrightTimeout:
+            raise TimeoutError("the kernel stayed busy for 60 s after a redraw") from None
         page.wait_for_timeout(30)
         return page.evaluate(_JS_SETTLED)
 
-    def _press_and_time(self, page, j, handle, readout, value, keys, cell):
-        """Press the first key that moves slider ``j`` of view ``cell``; return (timer, key used)."""
-        used = keys[0]
+    def _press_and_time(self, page, cell, j: int, handle, readout, keys):
+        """Press the first key that moves slider ``j`` of view ``cell``; return (timer, key used).
+
+        The waits poll inside the page (``wait_for_function``, once per animation frame), not
+        from here: a round trip per poll would cost the browser more than the redraw it times.
+        """
+        value = _text(readout)
+        used, moved = keys[0], False
         for key in keys:
             used = key
             page.evaluate(_JS_ARM, [cell, j])
             handle.focus()
             handle.press(key)
-            t_moved = time.monotonic() + 2
-            while time.monotonic() < t_moved and readout.count() and \
-                    readout.inner_text().strip() == value:
-                page.wait_for_timeout(10)
-            if not readout.count() or readout.inner_text().strip() != value:
+            if readout is None:
+                moved = True  # no readout to tell: wait for the figure
                 break
-        else:
-            if readout.count():
-                return None, used  # no key moved the slider: nothing to wait for
-        t_end = time.monotonic() + REDRAW_TIMEOUT_S
-        rec = None
-        while time.monotonic() < t_end:
-            rec = page.evaluate("() => window.__lifterTimer")
-            if rec and rec["t1"] is not None:
+            try:
+                page.wait_for_function(_JS_READOUT_MOVED, arg=[readout, value], timeout=2_000)
+                moved = True
                 break
-            page.wait_for_timeout(10)
-        return rec, used
+            except PlaywrightTimeout:
+                continue
+        if not moved:
+            return None, used  # no key moved the slider: nothing to wait for
+        try:
+            page.wait_for_function("() => window.__lifterTimer.t1 !== null", timeout=REDRAW_TIMEOUT_S * 1000)
+        except PlaywrightTimeout:
+            pass  # moved, but no figure was redrawn: the caller sees t1 None
+        return page.evaluate("() => window.__lifterTimer"), used
+
+
+def _text(el) -> str:
+    """An element's visible text, stripped ("" for no element)."""
+    return el.inner_text().strip() if el is not None else ""
+
+
+#: sample rate of the fake microphone's file
+MICROPHONE_RATE = 48_000
+
+
+def fake_microphone(path: Path):
+    """Write the fake microphone's sound to ``path``; return the library's analysis of it.
+
+    A synthesized drop test (e = 0.65) with a quiet lead-in and tail, 2.2 s of 16-bit mono WAV.
+    Chromium plays it in a loop as its microphone (:func:`fake_microphone_args`).
+    """
+    import soundfile as sf
+
+    from lifter_lib import sound
+    from lifter_lib.sound import synth
+
+    t, v = synth.drop_impacts(0.3, 0.65, release_time=0.3)
+    x = synth.render(t, v, MICROPHONE_RATE, duration=2.2, seed=11)
+    sf.write(path, x, MICROPHONE_RATE, subtype="PCM_16")
+    return sound.analyze(path)
+
+
+def fake_microphone_args(wav: Path) -> tuple[str, ...]:
+    """Chromium flags for a microphone that plays ``wav``, its permission prompt accepted."""
+    return ("--use-fake-ui-for-media-stream", "--use-fake-device-for-media-stream",
+            f"--use-file-for-fake-audio-capture={wav}", "--autoplay-policy=no-user-gesture-required")
+
+
+@dataclass
+class BrowserLab:
+    """What the browser tests share in one test process (the ``lab`` fixture of tests/conftest.py)."""
+
+    driver: LabDriver
+    results: list[ChapterResult]                  # each chapter's run, for browser-summary.json
+    microphone: object                            # sound.analyze of the fake microphone's file
 
 
 def copy_notebooks(paths, root: Path) -> list[str]:

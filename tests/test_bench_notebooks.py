@@ -6,8 +6,6 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import nbformat
@@ -32,31 +30,36 @@ def _notebook(tmp_path, *sources) -> Path:
     return path
 
 
-def test_last_line_is_the_json_report_in_full_mode():
-    env = dict(os.environ, LIFTER_UNDER_TEST="1")  # the bench must remove it
-    r = subprocess.run([sys.executable, "bench/notebooks.py", "00"], cwd=REPO, env=env, capture_output=True,
-                       text=True, timeout=600)
-    assert r.returncode == 0, r.stderr
-    out = json.loads(r.stdout.strip().splitlines()[-1])
+def test_full_mode_and_the_json_report_on_the_last_line(bench, tmp_path, monkeypatch, capsys):
+    """main() on a fixture notebook (a chapter would be executed a second time in the suite):
+    its kernel sees no test flag, and the last line printed is the JSON report."""
+    monkeypatch.setenv("LIFTER_UNDER_TEST", "1")  # the bench must remove it (restored afterwards)
+    monkeypatch.setenv("MPLBACKEND", "module://no-such-backend")
+    monkeypatch.setenv("PYTHONPATH", os.environ.get("PYTHONPATH", ""))
+    path = _notebook(tmp_path, "import os\nassert os.environ.get('LIFTER_UNDER_TEST') is None\n"
+                               "assert os.environ['MPLBACKEND'] == 'Agg'")
+    monkeypatch.setattr(bench, "chapters", lambda prefixes: [path] if prefixes == ["99"] else [])
+    assert bench.main(["99"]) == 0
+    assert "LIFTER_UNDER_TEST" not in os.environ and os.environ["MPLBACKEND"] == "Agg"
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(out) >= {"notebooks", "total_s", "total_cpu_s", "limit_s", "total_limit_s", "load_avg", "cpus"}
     (row,) = out["notebooks"]
-    assert row["name"] == "00-start-here.ipynb" and row["ok"] is True and row["seconds"] > 0
+    assert row["name"] == path.name and row["ok"] is True and row["seconds"] > 0
     assert out["total_s"] == row["seconds"] and out["limit_s"] == 30 and out["total_limit_s"] == 150
     assert row["ratio_to_limit"] == pytest.approx(row["seconds"] / 30, abs=1e-2)
 
 
-def test_full_mode_removes_the_test_flag(bench, tmp_path, monkeypatch):
-    monkeypatch.setenv("LIFTER_UNDER_TEST", "1")
-    bench.full_mode_environment()
-    assert "LIFTER_UNDER_TEST" not in os.environ and os.environ["MPLBACKEND"] == "Agg"
-    path = _notebook(tmp_path, "import os\nassert os.environ.get('LIFTER_UNDER_TEST') is None")
-    assert bench.run_one(path, timeout=120)["ok"]
+def test_chapters_follow_the_course_order(bench):
+    names = [p.name for p in bench.chapters([])]
+    assert names[:2] == ["00-start-here.ipynb", "01-the-lifting-machine.ipynb"]
+    assert [p.name for p in bench.chapters(["05", "07"])] == [n for n in names if n[:2] in ("05", "07")]
+    assert all(p.is_file() for p in bench.chapters([]))
 
 
 def test_a_failing_cell_and_a_stall_are_reported(bench, tmp_path):
     r = bench.run_one(_notebook(tmp_path, "x = 1", "1 / 0"), timeout=120)
     assert not r["ok"] and "ZeroDivisionError" in r["error"]
-    r = bench.run_one(_notebook(tmp_path, "import time\ntime.sleep(30)"), timeout=3)
+    r = bench.run_one(_notebook(tmp_path, "import time\ntime.sleep(30)"), timeout=2)
     assert not r["ok"] and r["error"].startswith("stalled")
 
 

@@ -8,27 +8,56 @@ The slider-to-figure latencies are recorded, not asserted (tests never assert wa
 times); ``python bench/browser.py`` prints them against the budgets (median 100 ms, slowest
 move 200 ms per view).
 
-Where Playwright or Chromium is missing the test skips and says why; under CI (CI=true) it fails
-instead, because CI must run it.
+The record button (issue 13; ``-k microphone``): Chromium is started with
+``--use-fake-ui-for-media-stream`` (the microphone prompt is accepted),
+``--use-fake-device-for-media-stream`` and ``--use-file-for-fake-audio-capture=FILE``, so its
+"microphone" plays a synthesized drop test. A notebook holding Chapter 4's recorder cell (the
+chapter's own source) runs, the test presses Record, and asserts that the widget reports the
+file's impacts (their intervals, to 1 ms: the capture starts at an arbitrary point, so absolute
+times differ) and its e. Then the page's ``getUserMedia`` is made to refuse, Record is pressed
+again, and the widget must say the microphone was denied.
+
+The tests are split into two groups, each run by one pytest-xdist worker with its own JupyterLab
+and Chromium (the module fixture ``lab``). Where Playwright or Chromium is missing the tests skip
+and say why; under CI (CI=true) they fail instead, because CI must run them.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import time
 
+import numpy as np
 import pytest
-from browser_support import LabDriver, LabServer, copy_notebooks, missing_requirements, summary
+from browser_support import (
+    BrowserLab,
+    LabDriver,
+    LabServer,
+    copy_notebooks,
+    fake_microphone,
+    fake_microphone_args,
+    missing_requirements,
+    summary,
+)
 from instructor_support import FIXTURE_NAME, NOTEBOOKS, fixture_chapter, repo_notebooks
 
 pytestmark = pytest.mark.browser
 
-PATHS = repo_notebooks()
-NAMES = [p.name for p in PATHS] + [FIXTURE_NAME]
+NAMES = [p.name for p in repo_notebooks()] + [FIXTURE_NAME]
+#: the two halves of the browser tests (alternate chapters; the second also has the dialog
+#: and microphone tests): one worker each under ``-n auto``
+GROUPS = ("browser-1", "browser-2")
 
 
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
+    """JupyterLab serving a temporary copy of the chapters, and headless Chromium on it.
+
+    One of each per worker that runs tests of this module. Chromium's microphone plays a
+    synthesized drop test (``lab.microphone`` is its analysis).
+    """
     why = missing_requirements()
     if why:
         if os.environ.get("CI", "").lower() == "true":
@@ -36,22 +65,25 @@ def lab(tmp_path_factory):
         pytest.skip(f"browser test skipped: {why}")
     work = tmp_path_factory.mktemp("browser")
     root = work / "root"
-    copy_notebooks(PATHS, root)
+    copy_notebooks(repo_notebooks(), root)
     fixture_chapter(root)
+    wav = work / "fake-microphone.wav"
+    truth = fake_microphone(wav)
     before = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
-    results = []
-    with LabServer(root, work) as server, LabDriver(server, work / "screenshots") as driver:
-        yield driver, results
-    (work / "browser-summary.json").write_text(json.dumps(summary(results), indent=2))
+    with LabServer(root, work) as server, \
+            LabDriver(server, work / "screenshots", chromium_args=fake_microphone_args(wav)) as driver:
+        shared = BrowserLab(driver, [], truth)
+        yield shared
+    (work / "browser-summary.json").write_text(json.dumps(summary(shared.results), indent=2))
     after = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
     assert after == before, "the browser test wrote into the repository's notebooks/ folder"
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xdist_group(GROUPS[i % 2]))
+                                  for i, n in enumerate(NAMES)])
 def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
-    driver, results = lab
-    res = driver.run_chapter(name)
-    results.append(res)
+    res = lab.driver.run_chapter(name)
+    lab.results.append(res)
     assert not res.errors, f"{name}: cells show errors: {res.errors}"
     assert res.dialogs == [], f"{name}: unexpected dialogs or news prompt: {res.dialogs}"
     assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
@@ -68,12 +100,13 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
                                               if v.has_figure else "view shows no figure"))
 
 
+@pytest.mark.xdist_group(GROUPS[1])
 def test_kernel_selection_dialog_is_answered(lab):
     """A notebook whose kernelspec matches no installed kernel (by name or language) makes
     JupyterLab ask which kernel to use; the driver answers Python 3 and the chapter runs."""
     import nbformat
 
-    driver, _ = lab
+    driver = lab.driver
     nb = nbformat.read(fixture_chapter(driver.server.work), as_version=4)
     nb.metadata["kernelspec"] = {"name": "no-such-kernel", "display_name": "No such kernel",
                                  "language": "no-such-language"}
@@ -82,3 +115,73 @@ def test_kernel_selection_dialog_is_answered(lab):
     res = driver.run_chapter("98-unknown-kernel.ipynb")
     assert any("kernel" in d.lower() for d in res.dialogs), res.dialogs
     assert not res.errors and res.views and all(v.changed for v in res.views)
+
+
+# ----- the record button ---------------------------------------------------------------------
+CHAPTER = "04-listening-to-the-ball.ipynb"
+RECORDER = "04-recorder.ipynb"
+
+
+def _recorder_notebook(root) -> None:
+    """``root/RECORDER``: the import of the recorder and Chapter 4's own record_app cell."""
+    import nbformat
+
+    chapter = nbformat.read(NOTEBOOKS / CHAPTER, as_version=4)
+    (cell,) = [c for c in chapter.cells if c.cell_type == "code" and "R.record_app(" in c.source]
+    # 8 s instead of the chapter's few seconds: the 2.2 s file loops three times or more, so one
+    # clean repetition is there even if Chromium's capture drops a 10 ms buffer on a busy machine
+    source, n = re.subn(r"duration_s=[0-9.]+", "duration_s=8.0", cell.source)
+    assert n == 1, cell.source
+    v4 = nbformat.v4
+    nb = v4.new_notebook(cells=[v4.new_code_cell("from lifter_lib.widgets import recorder as R"),
+                                v4.new_code_cell(source)], metadata=chapter.metadata)
+    root.mkdir(parents=True, exist_ok=True)
+    nbformat.write(nb, root / RECORDER)
+
+
+def _press_record(page, timeout_s=60, error=False):
+    """Click Record; wait for a result or an error (``error``: for an error only)."""
+    btn = page.locator(".lifter-record-button").first
+    btn.wait_for(state="visible", timeout=60_000)
+    btn.scroll_into_view_if_needed()
+    btn.click()
+    result = page.locator(".lifter-recorder-result").first
+    status = page.locator(".lifter-recorder-status").first
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if page.locator(".lifter-recorder-error").count() or (not error and result.inner_text().strip()):
+            break
+        page.wait_for_timeout(200)
+    return result.inner_text().strip(), status.inner_text().strip()
+
+
+@pytest.mark.xdist_group(GROUPS[1])
+def test_record_button_reports_the_microphone_impacts_and_e(lab):
+    truth = lab.microphone
+    assert truth.ok
+    driver = lab.driver
+    _recorder_notebook(driver.server.root)
+    with driver.opened(RECORDER) as (page, res):
+        assert not res.errors, res.errors
+        text, status = _press_record(page)
+        page.screenshot(path=str(driver.shots / "recorder.png"))
+        assert "e = " in text, (text, status)
+        shown = json.loads(page.locator(".lifter-recorder-result").first.get_attribute("data-times"))
+        e = float(re.search(r"\ne = ([0-9.]+)", text).group(1))
+        n_used = int(re.search(r"from (\d+) impacts", text).group(1))
+        r = truth.restitution
+        # the capture starts anywhere in the looping file and Chromium resamples it (48 to 44.1 kHz):
+        # the faintest bounce at the end of the run may be timed in one and not the other
+        assert abs(n_used - r.n_used) <= 1, (n_used, r.n_used, text)
+        assert e == pytest.approx(r.estimate, abs=0.002), text
+        # the intervals of the file's impacts appear in the recording (it may loop: any repetition)
+        want = np.diff(truth.impacts.times[r.first:r.first + r.n_used])
+        got = np.diff(shown)
+        hits = [i for i in range(got.size - want.size + 1) if np.allclose(got[i:i + want.size], want, atol=1e-3)]
+        assert hits, (got, want)
+
+        # the browser now refuses the microphone: pressing Record again says so
+        page.evaluate("""() => { navigator.mediaDevices.getUserMedia = () =>
+            Promise.reject(new DOMException('Permission denied', 'NotAllowedError')); }""")
+        _, status = _press_record(page, timeout_s=20, error=True)
+        assert "denied the microphone" in status, status

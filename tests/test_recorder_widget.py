@@ -1,4 +1,4 @@
-"""The record button's kernel side (the browser side: tests/test_browser_microphone.py): samples
+"""The record button's kernel side (the browser side: tests/test_browser.py, -k microphone): samples
 sent by the browser are analysed like a file; a refused microphone gives one clear line."""
 
 from __future__ import annotations

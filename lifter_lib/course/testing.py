@@ -448,6 +448,8 @@ def pytest_collection_modifyitems(session, config, items) -> None:  # noqa: ARG0
 
     items[:] = sorted(items, key=lambda item: not _is_nbval_cell(item))
     _group_for_workers(items)
+    if hasattr(config, "workerinput"):  # a pytest-xdist worker: the longest groups go first
+        items[:] = sorted(items, key=_schedule_rank)
     cells: dict = {}
     for item in items:
         if _is_nbval_cell(item):
@@ -463,7 +465,8 @@ def _group_for_workers(items) -> None:
 
     A chapter's nbval cells and the tests that read its shared run (those using the
     ``notebook_runs`` fixture with that chapter, or a check of that chapter, as a parameter) form
-    one group, so the run is made once and read where it was made. The property tests
+    one group, so the run is made once and read where it was made. A test marked with its own
+    ``xdist_group`` keeps it. The property tests
     (``test_api_fuzz.py``, ``test_docstrings.py``: no module fixtures) are spread test by test;
     every other file is one group, so its module fixtures are built once. Without xdist the
     marks change nothing.
@@ -471,6 +474,8 @@ def _group_for_workers(items) -> None:
     import pytest
 
     for item in items:
+        if item.get_closest_marker("xdist_group"):
+            continue  # the test chose its group (the browser tests' two halves)
         if _is_nbval_cell(item):
             name = "notebook-" + Path(item.path).name[:2]
         elif "notebook_runs" in getattr(item, "fixturenames", ()):
@@ -483,6 +488,21 @@ def _group_for_workers(items) -> None:
 
 
 _SPREAD = ("test_api_fuzz.py", "test_docstrings.py")
+
+
+def _schedule_rank(item) -> int:
+    """Where a test's group stands in the workers' queue (``--no-loadscope-reorder``).
+
+    Longest first, so no long group starts last: the browser halves (a minute or more each),
+    then each chapter's group (its nbval run and the tests that read it), then whole files,
+    then the property tests, one by one, which fill the gaps at the end.
+    """
+    mark = item.get_closest_marker("xdist_group")
+    if mark is None:
+        return 3
+    if item.get_closest_marker("browser"):
+        return 0
+    return 1 if str(mark.args[0]).startswith("notebook-") else 2
 
 
 def _chapter_of(item) -> str | None:
