@@ -1,12 +1,13 @@
 """Every chapter in a real browser: JupyterLab + headless Chromium (run alone: pytest -m browser).
 
-For each notebook (and a small fixture chapter written at test time, so the driver itself is
-always exercised): open it, Run > Run All Cells, assert that no cell shows an error, take a
+For each chapter: open it, Run > Run All Cells, assert that no cell shows an error, take a
 screenshot, and in each interactive view move every slider until the picture changes (see
 ``LabDriver._move_slider``) and assert that each one redrew the figure with a different image.
 The slider-to-figure latencies are recorded, not asserted (tests never assert wall-clock
 times); ``python bench/browser.py`` prints them against the budgets (median 100 ms, slowest
-move 200 ms per view).
+move 200 ms per view). A small fixture chapter written at test time, so the driver itself is
+always exercised, runs with a kernelspec that names no installed kernel: JupyterLab asks which
+kernel to use, and the driver must answer.
 
 The record button (issue 13; ``-k microphone``): Chromium is started with
 ``--use-fake-ui-for-media-stream`` (the microphone prompt is accepted),
@@ -45,7 +46,7 @@ from instructor_support import FIXTURE_NAME, NOTEBOOKS, fixture_chapter, repo_no
 
 pytestmark = pytest.mark.browser
 
-NAMES = [p.name for p in repo_notebooks()] + [FIXTURE_NAME]
+NAMES = [p.name for p in repo_notebooks()]
 #: the two halves of the browser tests (alternate chapters; the second also has the dialog
 #: and microphone tests): one worker each under ``-n auto``
 GROUPS = ("browser-1", "browser-2")
@@ -66,7 +67,6 @@ def lab(tmp_path_factory):
     work = tmp_path_factory.mktemp("browser")
     root = work / "root"
     copy_notebooks(repo_notebooks(), root)
-    fixture_chapter(root)
     wav = work / "fake-microphone.wav"
     truth = fake_microphone(wav)
     before = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
@@ -90,9 +90,6 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
     assert all(v.has_figure for v in res.views), f"{name}: a slider view shows no figure"
     unchanged = [f"cell {v.cell}: {v.inert}" for v in res.views if not v.changed]
     assert not unchanged, f"{name}: sliders that did not redraw their figure: {unchanged}"
-    if name == FIXTURE_NAME:
-        assert len(res.views) == 1, "the fixture chapter has exactly one slider view"
-        assert res.views[0].sliders[0].value_after != res.views[0].sliders[0].value_before
     for v in res.views:
         for sl in v.sliders:
             print(f"{name} cell {v.cell} slider {sl.label!r} {sl.value_before} -> {sl.value_after}"
@@ -101,9 +98,10 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
 
 
 @pytest.mark.xdist_group(GROUPS[1])
-def test_kernel_selection_dialog_is_answered(lab):
-    """A notebook whose kernelspec matches no installed kernel (by name or language) makes
-    JupyterLab ask which kernel to use; the driver answers Python 3 and the chapter runs."""
+def test_fixture_chapter_with_an_unknown_kernel_runs_once_the_dialog_is_answered(lab):
+    """The fixture chapter, its kernelspec naming no installed kernel (by name or language):
+    JupyterLab asks which kernel to use, the driver answers Python 3, and the chapter runs and
+    redraws its one view."""
     import nbformat
 
     driver = lab.driver
@@ -111,10 +109,15 @@ def test_kernel_selection_dialog_is_answered(lab):
     nb.metadata["kernelspec"] = {"name": "no-such-kernel", "display_name": "No such kernel",
                                  "language": "no-such-language"}
     nb.metadata.pop("language_info", None)
-    nbformat.write(nb, driver.server.root / "98-unknown-kernel.ipynb")
-    res = driver.run_chapter("98-unknown-kernel.ipynb")
+    nbformat.write(nb, driver.server.root / FIXTURE_NAME)
+    res = driver.run_chapter(FIXTURE_NAME)
+    lab.results.append(res)
     assert any("kernel" in d.lower() for d in res.dialogs), res.dialogs
-    assert not res.errors and res.views and all(v.changed for v in res.views)
+    assert not res.errors, res.errors
+    assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
+    (view,) = res.views
+    assert view.has_figure and view.changed, view.inert
+    assert view.sliders[0].value_after != view.sliders[0].value_before
 
 
 # ----- the record button ---------------------------------------------------------------------
