@@ -502,7 +502,8 @@ class LabDriver:
             handle, readout = (sliders[0].query_selector(c) for c in (".noUi-handle", ".widget-readout"))
             keys = ["ArrowRight", "ArrowLeft"]
             for move in range(1, moves):
-                rec, _ = self._press_and_time(page, cell, 0, handle, readout, keys[::-1] if move % 2 else keys)
+                rec = self._press_and_time(page, cell, 0, handle, readout, _text(readout),
+                                           keys[::-1] if move % 2 else keys)
                 if rec is None or rec["t1"] is None or rec["t0"] is None:
                     break
                 view.extra_ms.append(round(rec["t1"] - rec["t0"], 1))
@@ -524,7 +525,7 @@ class LabDriver:
         res = SliderResult(label, before, before, changed=False)
         for key in plan[:MAX_STEPS] if has_figure else []:
             value = _text(readout)
-            rec, _ = self._press_and_time(page, cell, j, handle, readout, [key])
+            rec = self._press_and_time(page, cell, j, handle, readout, value, [key])
             res.steps += 1
             if readout is not None and _text(readout) == value:
                 continue  # at a limit: the key did not move the slider
@@ -546,35 +547,31 @@ class LabDriver:
         page.wait_for_timeout(30)
         return page.evaluate(_JS_SETTLED)
 
-    def _press_and_time(self, page, cell, j: int, handle, readout, keys):
-        """Press the first key that moves slider ``j`` of view ``cell``; return (timer, key used).
+    def _press_and_time(self, page, cell, j: int, handle, readout, value: str, keys):
+        """Press the first key that moves slider ``j`` (its readout showing ``value``) of view
+        ``cell``; return the timer (None when no key moved the slider).
 
         The waits poll inside the page (``wait_for_function``, once per animation frame), not
         from here: a round trip per poll would cost the browser more than the redraw it times.
         """
-        value = _text(readout)
-        used, moved = keys[0], False
         for key in keys:
-            used = key
             page.evaluate(_JS_ARM, [cell, j])
             handle.focus()
             handle.press(key)
             if readout is None:
-                moved = True  # no readout to tell: wait for the figure
-                break
+                break  # no readout to tell: wait for the figure
             try:
                 page.wait_for_function(_JS_READOUT_MOVED, arg=[readout, value], timeout=2_000)
-                moved = True
                 break
             except PlaywrightTimeout:
                 continue
-        if not moved:
-            return None, used  # no key moved the slider: nothing to wait for
+        else:
+            return None  # no key moved the slider: nothing to wait for
         try:
             page.wait_for_function("() => window.__lifterTimer.t1 !== null", timeout=REDRAW_TIMEOUT_S * 1000)
         except PlaywrightTimeout:
             pass  # moved, but no figure was redrawn: the caller sees t1 None
-        return page.evaluate("() => window.__lifterTimer"), used
+        return page.evaluate("() => window.__lifterTimer")
 
 
 def _text(el) -> str:
