@@ -44,7 +44,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..ball.flight import Ball, _flight
 from ..ball.hits import _next_hit
@@ -542,6 +541,8 @@ class _Run:
 
     def _ride(self, t0: float, te: float, u: float, lo: float):
         """A ball at rest on the plate rides it until the plate decelerates faster than gravity."""
+        from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
+
         g = self.ball.g
 
         def lift(t):

@@ -15,7 +15,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import fsolve
 
 from ..ball import Ball, G, impact
 from ..ball.flight import _flight
@@ -243,6 +242,8 @@ def _polish(x_start, setup: LoopSetup, keep):
         xx = x_start.copy()
         xx[keep] = z
         return _bounce_map(xx, setup)[keep] - z
+
+    from scipy.optimize import fsolve  # not at the top: it takes 0.45 s to import
 
     try:
         z, *_ = fsolve(F, x_start[keep], full_output=True, xtol=1e-13)

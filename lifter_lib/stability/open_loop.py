@@ -33,7 +33,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..ball import Ball, G, impact
 from ..ball.flight import _flight
@@ -259,6 +258,8 @@ def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | 
     out = []
     if lk.dheight(tf) < target:
         return out
+    from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
+
     T = TWO_PI * n / omega
     for lo, hi in ((lk.theta_bottom, tf), (tf, lk.theta_top)):
         f = lambda th: lk.dheight(th) - target  # noqa: E731
@@ -314,6 +315,8 @@ def crank_window(e: float = 0.63, n: int = 1, linkage: Linkage | None = None,
 
     th_hi = lk.theta_top - 1e-9
     require(accel(th_hi) < 0, "no period-doubling bound found on the rising branch")
+    from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
+
     th = brentq(accel, tf, th_hi, xtol=1e-14)
     return w_lo, math.sqrt(K / float(lk.dheight(th)))
 

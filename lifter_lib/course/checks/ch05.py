@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ...ball import G, flight
 from ...ball.flight import _flight  # the slips may use a g the public flight refuses
@@ -256,6 +255,8 @@ def _hit_cases():
 
 def _slope_zero(gap, t0, t1):
     """Where the gap's slope changes sign in [t0, t1] (the grazing minimum), or None."""
+    from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
+
     d0, d1 = gap(t0)[1], gap(t1)[1]
     return brentq(lambda t: gap(t)[1], t0, t1, xtol=1e-15) if d0 < 0 < d1 else None
 
@@ -270,6 +271,8 @@ def _at_minimum(gap, t0, t1):
 
 def _second_zero(gap, t0, t1):
     """Slip: for a grazing approach, the zero after the minimum (the ball would already be inside)."""
+    from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
+
     t = next_hit(gap, t0, t1)
     tm = _slope_zero(gap, t0, t1) if t is not None and gap(t1)[0] > 0 else None
     return t if tm is None else brentq(lambda s: gap(s)[0], tm, t1, xtol=1e-15)

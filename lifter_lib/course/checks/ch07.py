@@ -7,7 +7,6 @@ from dataclasses import replace
 from functools import cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ...ball import G
 from ...control.controller1 import Controller1Params
@@ -187,6 +186,8 @@ def _unstable_scale() -> float:
     scales = np.geomspace(1.0, 8.0, 6)
     radii = [_spectral_radius(s) for s in scales]
     j = next(i for i, r in enumerate(radii) if r > 1.0)
+    from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
+
     return brentq(lambda s: _spectral_radius(s) - 1.0, scales[j - 1], scales[j], xtol=1e-3)
 
 
