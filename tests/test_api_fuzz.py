@@ -38,6 +38,7 @@ import pkgutil
 import signal
 import sys
 import tempfile
+import types
 import warnings
 from pathlib import Path
 
@@ -330,11 +331,20 @@ def baseline(name: str) -> Baseline:
     return _BASELINES[name]
 
 
+def _method_of_class(name: str):
+    """``Class.method`` with the signature a fresh instance's bound method has, without building
+    the instance (some build figures or run simulations): :func:`parameters` reads only that."""
+    cls_name, method = name.split(".")
+    cls = next(obj for obj in PUBLIC.values() if inspect.isclass(obj) and obj.__name__ == cls_name)
+    raw = inspect.getattr_static(cls, method)
+    return types.MethodType(raw, object()) if inspect.isfunction(raw) else getattr(cls, method)
+
+
 def _fuzz_plan(name: str):
     """(case, parameter names) of a target, worked out in a temporary folder."""
     case = case_for(name)
     with _Cwd():
-        fn = callable_for(name, case)
+        fn = callable_for(name, case) if name in PUBLIC or case.target is not None else _method_of_class(name)
         return case, parameters(name, fn, arguments_for(name, case))
 
 
