@@ -179,6 +179,9 @@ _JS_STATE = """(light) => {
           status: kernel ? kernel.status : null, dirty: w.context.model.dirty, cells};
 }"""
 
+# Is a dialog or a notification toast shown?
+_JS_PROMPTED = "() => document.querySelector('.jp-Dialog, .jp-Notification-Toast') !== null"
+
 # Open a notebook in the running lab (its path relative to the server's root).
 _JS_OPEN = """async (path) => {
   await window.jupyterapp.started;
@@ -345,6 +348,8 @@ class LabDriver:
     # -- dialogs ---------------------------------------------------------------------------
     def _answer_dialogs(self, page, seen: list[str]) -> None:
         """Accept a kernel-selection dialog (keeping the preselected python3) and decline news."""
+        if not page.evaluate(_JS_PROMPTED):
+            return  # the usual case, told by one query instead of the locators' selector engine
         dlg = page.locator(".jp-Dialog")
         if dlg.count() and dlg.first.is_visible():
             title = dlg.first.locator(".jp-Dialog-header").inner_text().strip()
