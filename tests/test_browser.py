@@ -1,12 +1,20 @@
 """Every chapter in a real browser: JupyterLab + headless Chromium (run alone: pytest -m browser).
 
-For each chapter: open it, Run > Run All Cells, assert that no cell shows an error, take a
+For each chapter: open it in JupyterLab, run it, assert that no cell shows an error, take a
 screenshot, and in each interactive view move every slider until the picture changes (see
 ``LabDriver._move_slider``) and assert that each one redrew the figure with a different image.
+
+How the chapter runs. In the full suite nbval has already run it, in a kernel of this test
+process's JupyterLab (tests/conftest.py): the test writes that run (each cell with nbval's
+outputs) into the server's root, opens it, and JupyterLab attaches to the kernel. Only the cells
+that show a slider view run again, from the page: a view updates its figure through display ids,
+which JupyterLab keeps for live outputs only. Without nbval's run (``-m browser``, or a chapter
+nbval did not run here) the test runs the chapter itself: Run > Run All Cells, as a person would.
+
 The slider-to-figure latencies are recorded, not asserted (tests never assert wall-clock
 times); ``python bench/browser.py`` prints them against the budgets (median 100 ms, slowest
-move 200 ms per view). A small fixture chapter written at test time, so the driver itself is
-always exercised, runs with a kernelspec that names no installed kernel: JupyterLab asks which
+move 200 ms per view). A small fixture chapter written at test time, so Run All is always
+exercised, runs with a kernelspec that names no installed kernel: JupyterLab asks which
 kernel to use, and the driver must answer.
 
 The record button (issue 13; ``-k microphone``): Chromium is started with
@@ -18,9 +26,9 @@ file's impacts (their intervals, to 1 ms: the capture starts at an arbitrary poi
 times differ) and its e. Then the page's ``getUserMedia`` is made to refuse, Record is pressed
 again, and the widget must say the microphone was denied.
 
-The tests are split into two groups, each run by one pytest-xdist worker with its own JupyterLab
-and Chromium (the module fixture ``lab``). Where Playwright or Chromium is missing the tests skip
-and say why; under CI (CI=true) they fail instead, because CI must run them.
+Each chapter's test is in that chapter's pytest-xdist group, with its nbval cells; the fixture
+chapter and the microphone test form one more group. Where Playwright or Chromium is missing the
+tests skip and say why; under CI (CI=true) they fail instead, because CI must run them.
 """
 
 from __future__ import annotations
@@ -32,57 +40,44 @@ import time
 
 import numpy as np
 import pytest
-from browser_support import (
-    BrowserLab,
-    LabDriver,
-    LabServer,
-    copy_notebooks,
-    fake_microphone,
-    fake_microphone_args,
-    missing_requirements,
-    summary,
-)
+from browser_support import missing_requirements
 from instructor_support import FIXTURE_NAME, NOTEBOOKS, fixture_chapter, repo_notebooks
 
 pytestmark = pytest.mark.browser
 
 NAMES = [p.name for p in repo_notebooks()]
-#: the two halves of the browser tests (alternate chapters; the second also has the dialog
-#: and microphone tests): one worker each under ``-n auto``
-GROUPS = ("browser-1", "browser-2")
+#: the fixture-chapter and microphone tests: one group, in one worker (its own JupyterLab, or
+#: the one nbval's runs use there)
+OWN_RUNS = "browser"
 
 
 @pytest.fixture(scope="module")
-def lab(tmp_path_factory):
-    """JupyterLab serving a temporary copy of the chapters, and headless Chromium on it.
-
-    One of each per worker that runs tests of this module. Chromium's microphone plays a
-    synthesized drop test (``lab.microphone`` is its analysis).
-    """
+def lab(worker_lab):
+    """This test process's JupyterLab and headless Chromium (``conftest.worker_lab``)."""
     why = missing_requirements()
     if why:
         if os.environ.get("CI", "").lower() == "true":
             pytest.fail(f"browser test cannot run in CI: {why}")
         pytest.skip(f"browser test skipped: {why}")
-    work = tmp_path_factory.mktemp("browser")
-    root = work / "root"
-    copy_notebooks(repo_notebooks(), root)
-    wav = work / "fake-microphone.wav"
-    truth = fake_microphone(wav)
     before = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
-    with LabServer(root, work) as server, \
-            LabDriver(server, work / "screenshots", chromium_args=fake_microphone_args(wav)) as driver:
-        shared = BrowserLab(driver, [], truth)
-        yield shared
-    (work / "browser-summary.json").write_text(json.dumps(summary(shared.results), indent=2))
+    yield worker_lab
     after = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
     assert after == before, "the browser test wrote into the repository's notebooks/ folder"
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xdist_group(GROUPS[i % 2]))
-                                  for i, n in enumerate(NAMES)])
+# each chapter in its nbval group: nbval runs it in this process's JupyterLab, and the test opens
+# that run (tests/conftest.py); without nbval's run (pytest -m browser) it runs the chapter itself
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xdist_group(f"notebook-{n[:2]}"))
+                                  for n in NAMES])
 def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
-    res = lab.driver.run_chapter(name)
+    run = lab.runs.get(name)
+    if name in lab.in_lab:  # the chapter executes once: this test must not run it again
+        assert run is not None, f"{name}: nbval was to run the chapter in this JupyterLab, and did not"
+    if run is not None:
+        assert run.complete, (f"{name}: nbval's run of the chapter did not pass ({run.failed or 'cells not run'}):"
+                              " see its nbval tests")
+        lab.server.write_trusted(name, run.nb)
+    res = lab.driver.run_chapter(name, executed=run is not None)
     lab.results.append(res)
     assert not res.errors, f"{name}: cells show errors: {res.errors}"
     assert res.dialogs == [], f"{name}: unexpected dialogs or news prompt: {res.dialogs}"
@@ -97,7 +92,7 @@ def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
                                               if v.has_figure else "view shows no figure"))
 
 
-@pytest.mark.xdist_group(GROUPS[1])
+@pytest.mark.xdist_group(OWN_RUNS)
 def test_fixture_chapter_with_an_unknown_kernel_runs_once_the_dialog_is_answered(lab):
     """The fixture chapter, its kernelspec naming no installed kernel (by name or language):
     JupyterLab asks which kernel to use, the driver answers Python 3, and the chapter runs and
@@ -158,7 +153,7 @@ def _press_record(page, timeout_s=60, error=False):
     return result.inner_text().strip(), status.inner_text().strip()
 
 
-@pytest.mark.xdist_group(GROUPS[1])
+@pytest.mark.xdist_group(OWN_RUNS)
 def test_record_button_reports_the_microphone_impacts_and_e(lab):
     truth = lab.microphone
     assert truth.ok

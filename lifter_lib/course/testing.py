@@ -8,7 +8,9 @@ started by the tests inherits:
   batches (and say so in the text).
 
 Each notebook is executed once per test run, by nbval, and that one run is shared with the
-exercise and student-version tests (``tests/instructor_support.py`` reads it):
+exercise and student-version tests (``tests/instructor_support.py`` reads it) and, in the full
+suite, with the browser test (``tests/conftest.py`` has nbval run the chapter in a kernel of
+JupyterLab, which the browser then opens):
 
 * the plugin moves nbval's notebook cells to the front of the run, so they run before the tests
   that read their records;
@@ -466,7 +468,7 @@ def _group_for_workers(items) -> None:
     A chapter's nbval cells and the tests that read its shared run (those using the
     ``notebook_runs`` fixture with that chapter, or a check of that chapter, as a parameter) form
     one group, so the run is made once and read where it was made. A test marked with its own
-    ``xdist_group`` keeps it. The property tests
+    ``xdist_group`` keeps it (a chapter's browser test names its chapter's group). The property tests
     (``test_api_fuzz.py``, ``test_docstrings.py``: no module fixtures) are spread test by test;
     every other file is one group, so its module fixtures are built once. Without xdist the
     marks change nothing.
@@ -475,7 +477,7 @@ def _group_for_workers(items) -> None:
 
     for item in items:
         if item.get_closest_marker("xdist_group"):
-            continue  # the test chose its group (the browser tests' two halves)
+            continue  # the test chose its group (the browser tests)
         if _is_nbval_cell(item):
             name = "notebook-" + Path(item.path).name[:2]
         elif "notebook_runs" in getattr(item, "fixturenames", ()):
@@ -493,16 +495,17 @@ _SPREAD = ("test_api_fuzz.py", "test_docstrings.py")
 def _schedule_rank(item) -> int:
     """Where a test's group stands in the workers' queue (``--no-loadscope-reorder``).
 
-    Longest first, so no long group starts last: the browser halves (a minute or more each),
-    then each chapter's group (its nbval run and the tests that read it), then whole files,
-    then the property tests, one by one, which fill the gaps at the end.
+    Longest first, so no long group starts last: each chapter's group (its nbval run, the tests
+    that read it, and its browser test, which opens that run), then the other browser tests,
+    then whole files, then the property tests, one by one, which fill the gaps at the end. All
+    the tests of a group share its rank, so the sort keeps nbval's cells before the others.
     """
     mark = item.get_closest_marker("xdist_group")
     if mark is None:
         return 3
-    if item.get_closest_marker("browser"):
+    if str(mark.args[0]).startswith("notebook-"):
         return 0
-    return 1 if str(mark.args[0]).startswith("notebook-") else 2
+    return 1 if item.get_closest_marker("browser") else 2
 
 
 def _chapter_of(item) -> str | None:
