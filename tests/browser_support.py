@@ -415,7 +415,7 @@ class ViewResult:
 @dataclass
 class ChapterResult:
     notebook: str
-    run_s: float                                  # Run All (or the widget cells) until the last finished
+    run_s: float                                  # Run All (or the slider cells) until done
     open_s: float = 0.0                           # page load until the kernel was idle
     views_s: float = 0.0                          # moving every view's sliders, screenshots included
     kernel_ms: list = field(default_factory=list)  # per LiveApp: its redraws' timings in the kernel
@@ -774,7 +774,7 @@ class WorkerLab:
         self.work, self.notebooks, self.in_lab = Path(work), list(notebooks), set(in_lab)
         self.runs: dict[str, NbvalRun] = {}
         self.results: list[ChapterResult] = []
-        self.microphone = None
+        self._microphone = None
         self._server: LabServer | None = None
         self._driver: LabDriver | None = None
         self._stack = contextlib.ExitStack()
@@ -789,11 +789,21 @@ class WorkerLab:
     @property
     def driver(self) -> LabDriver:
         if self._driver is None:
-            wav = self.work / "fake-microphone.wav"
-            self.microphone = fake_microphone(wav)
-            self._driver = self._stack.enter_context(
-                LabDriver(self.server, self.work / "screenshots", chromium_args=fake_microphone_args(wav)))
+            self._start_browser()
         return self._driver
+
+    @property
+    def microphone(self):
+        """The analysis of what Chromium's microphone plays (Chromium starts if it has not)."""
+        if self._driver is None:
+            self._start_browser()
+        return self._microphone
+
+    def _start_browser(self) -> None:
+        wav = self.work / "fake-microphone.wav"
+        self._microphone = fake_microphone(wav)
+        self._driver = self._stack.enter_context(
+            LabDriver(self.server, self.work / "screenshots", chromium_args=fake_microphone_args(wav)))
 
     def close(self) -> None:
         """Close Chromium and the server (which shuts down every kernel left)."""
