@@ -468,10 +468,10 @@ def _group_for_workers(items) -> None:
     A chapter's nbval cells and the tests that read its shared run (those using the
     ``notebook_runs`` fixture with that chapter, or a check of that chapter, as a parameter) form
     one group, so the run is made once and read where it was made. A test marked with its own
-    ``xdist_group`` keeps it (a chapter's browser test names its chapter's group). The property tests
-    (``test_api_fuzz.py``, ``test_docstrings.py``: no module fixtures) are spread test by test;
-    every other file is one group, so its module fixtures are built once. Without xdist the
-    marks change nothing.
+    ``xdist_group`` keeps it (a chapter's browser test names its chapter's group). The property
+    tests (``test_api_fuzz.py``, ``test_docstrings.py``: no module fixtures) are spread test by
+    test; every other file is one group, so its module fixtures are built once. Without xdist
+    the marks change nothing.
     """
     import pytest
 
