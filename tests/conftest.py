@@ -65,6 +65,8 @@ _IN_LAB = pytest.StashKey[set]()   # the notebooks (names) nbval runs in the Jup
 
 
 def _worker_lab(config) -> WorkerLab:
+    # config._tmp_path_factory is what the tmp_path_factory fixture returns: hooks cannot ask
+    # for fixtures, and nbval's cells (a hook starts their kernel) may need the lab first
     if _LAB not in config.stash:
         config.stash[_LAB] = WorkerLab(config._tmp_path_factory.mktemp("browser"), repo_notebooks(),
                                        config.stash.get(_IN_LAB, set()))
