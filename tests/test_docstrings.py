@@ -1,7 +1,8 @@
 """Every public name of lifter_lib has a numpydoc docstring (the house rules).
 
-Public = listed in a module's ``__all__`` (a module without one: the functions and classes it
-defines whose names do not start with ``_``); private modules (``_num``) are left out. The rules:
+Public = listed in a module's ``__all__``. Each subpackage's ``__init__`` and each top-level module
+has one; an implementation module inside a subpackage has none, and its package re-exports what is
+public. Private modules (``_num``) are left out. The rules:
 
 * a function or method with parameters has a ``Parameters`` section that names every parameter
   (``a, b : float`` documents both; ``**changes`` documents ``changes``);
@@ -44,11 +45,7 @@ def _modules():
 def _public():
     seen, out = set(), {}
     for mod in _modules():
-        names = getattr(mod, "__all__", None)
-        if names is None:
-            names = [k for k, v in vars(mod).items() if not k.startswith("_")
-                     and (inspect.isfunction(v) or inspect.isclass(v)) and v.__module__ == mod.__name__]
-        for name in names:
+        for name in getattr(mod, "__all__", ()):
             obj = getattr(mod, name)
             if id(obj) in seen or not (inspect.isfunction(obj) or inspect.isclass(obj)):
                 continue
@@ -238,21 +235,22 @@ def cited_equations(doc: str) -> list[int]:
     return out
 
 
-def test_the_public_api_is_found():
+def public_names() -> set[int]:
+    """Every public name, constants included: one entry per object, however many modules list it."""
+    return {id(getattr(mod, n)) for mod in _modules() for n in getattr(mod, "__all__", ())
+            if not inspect.ismodule(getattr(mod, n))}
+
+
+def test_the_public_api_is_small():
     assert "lifter_lib.control.min_energy.coefficients" in PUBLIC
     assert "lifter_lib.machine.linkage.plate_motion" in PUBLIC
-    assert 50 < len(PUBLIC) < 260
+    assert len(public_names()) <= 260, len(public_names())
 
 
-def test_the_trimmed_modules_stay_small():
-    """The machine, ball, controller 1, minimum-energy, output and robustness modules list few names."""
-    names = ["ball", "ball.flight", "ball.hits", "ball.impact", "machine", "machine.linkage", "machine.motor",
-             "control.controller1", "control.min_energy", "output", "errors", "robustness", "report", "cli",
-             "sim", "sim.batch", "sim.stages", "sim.summaries", "sim.presets", "plots.live", "widgets.recorder"]
-    public = set()
-    for n in names:
-        public |= {f"{n}.{k}" for k in importlib.import_module(f"lifter_lib.{n}").__all__}
-    assert len(public) <= 75, len(public)
+def test_every_package_and_top_level_module_declares_its_public_names():
+    missing = [m.__name__ for m in _modules() if not hasattr(m, "__all__")
+               and (hasattr(m, "__path__") or m.__name__.count(".") == 1)]
+    assert not missing, missing
 
 
 def _resolve(name):

@@ -4,6 +4,8 @@ the slider views' drawings are :class:`lifter_lib.plots.live.View` subclasses.
 
 from __future__ import annotations
 
+__all__: list[str] = []  # the plot functions are listed by their modules
+
 
 def _layout(fig, *, left=0.08, right=0.97, bottom=0.1, top=0.93, hspace=0.3, wspace=0.3):
     """Fixed margins (fractions of the figure): a cheap stand-in for ``tight_layout``, which
