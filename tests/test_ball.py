@@ -11,7 +11,6 @@ from scipy.integrate import solve_ivp
 from lifter_lib.ball import (
     Ball,
     G,
-    apex,
     desired_interval,
     flight_time,
     impact,
@@ -103,8 +102,8 @@ def test_flight_relations_eq11_14_16():
     assert v_out == pytest.approx(2.2) and v_in == pytest.approx(2.2 - G * T)
     assert math.isnan(flight_time(0.1, 0.0, 0.5))  # the ball never comes down to 0.5 m
     assert math.isnan(launch_speed(0.01, 0.029))  # an apex below the hit height
-    assert apex(0.029, launch_speed(0.25, 0.029)) == pytest.approx(0.25)
-    assert apex(0.1, -2.0) == 0.1  # a falling ball's highest point is where it is
+    assert Ball().apex(0.029, launch_speed(0.25, 0.029)) == pytest.approx(0.25)
+    assert Ball().apex(0.1, -2.0) == 0.1  # a falling ball's highest point is where it is
 
 
 @pytest.mark.parametrize("bad, word", [({"mass": -1}, "Ball.mass"), ({"cd": -0.1}, "Ball.cd"),

@@ -17,7 +17,6 @@ from lifter_lib.control.controller1 import step as controller1_step
 from lifter_lib.robustness import reach_bounces
 from lifter_lib.sim import preset, simulate
 from lifter_lib.sim.batch import simulate_batch, vary
-from lifter_lib.sim.summaries import mean_apex
 
 BASE = preset("fig11")
 
@@ -128,6 +127,7 @@ def test_summaries():
     ap = B.steady_apex(6.0, 8.0)
     r = simulate(BASE)
 
-    assert ap[0] == pytest.approx(mean_apex(r, 6.0, 8.0), abs=1e-9)
+    c = r.collisions
+    assert ap[0] == pytest.approx(np.mean(c.apex[(c.apex_time >= 6.0) & (c.apex_time <= 8.0)]), abs=1e-9)
     n = [reach_bounces(c.apex, c.time, c.Hr, 0.25, 0.0, 0.02) for c in (B.collisions(0), B.collisions(1))]
     assert np.isfinite(n[0]) and np.isnan(n[1])  # without feedback the apex stays > 2 cm short

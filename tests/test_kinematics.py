@@ -73,10 +73,10 @@ def test_vectorised_shapes():
 
 def test_inverse_round_trip_on_rising_branch():
     th = np.linspace(K.theta_bottom, K.theta_top, 1001)
-    back = K.theta_from_height(K.height(th))
+    back = K.theta_from_displacement(K.displacement(th))
     assert np.max(np.abs(back - th)) < 1e-6  # the ends are double roots (dy/dtheta = 0)
     inner = th[5:-5]
-    assert np.max(np.abs(K.theta_from_height(K.height(inner)) - inner)) < 1e-9
+    assert np.max(np.abs(K.theta_from_displacement(K.displacement(inner)) - inner)) < 1e-9
 
 
 @settings(max_examples=200, deadline=None)
@@ -113,7 +113,7 @@ def test_parameter_validation(bad, words):
 @pytest.mark.parametrize("y", [0.1, 0.25, float("nan")])
 def test_heights_outside_stroke_are_refused(y):
     with pytest.raises(LifterError, match="outside the stroke"):
-        K.theta_from_height(y)
+        K.theta_from_displacement(y - K.y_min)
     with pytest.raises(LifterError, match="outside the stroke"):
         K.theta_from_displacement(np.array([0.01, y - K.y_min]))
 

@@ -9,7 +9,6 @@ from lifter_lib.control.min_energy import (
     MinEnergyPlan,
     coefficients,
     held_input,
-    printed_coefficients,
 )
 from lifter_lib.errors import LifterError
 from lifter_lib.machine.motor import Motor
@@ -42,11 +41,11 @@ def test_trajectory_is_driven_by_the_input(y0, v0, yT, vT, T, a):
 def test_paper_check_values():
     """y0 = v0 = vT = 0, yT = 1, T = a = 1: C1 = 12 and C2 = -6 (the printed C2 gives +6)."""
     assert coefficients(0, 0, 1, 0, 1, 1) == pytest.approx((12.0, -6.0))
-    assert printed_coefficients(0, 0, 1, 0, 1, 1) == pytest.approx((12.0, 6.0))
 
 
 def test_printed_c2_misses_the_target():
-    C1, C2 = printed_coefficients(0, 0, 1, 0, 1, 1)
+    C1, C2 = coefficients(0, 0, 1, 0, 1, 1)
+    C2 = -C2  # the sign Eq. 6 prints
     y_T = -C1 / 6 - C2 / 2  # Eq. 7 at T = 1 with the printed C2
     assert abs(y_T - 1.0) > 0.5
 

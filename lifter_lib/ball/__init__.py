@@ -1,15 +1,8 @@
-"""The ball (Section 4): its flight between hits (Eqs. 11, 14, 16) and the impact law (Eqs. 12-13)."""
+"""The ball (Section 4): its flight between hits (Eqs. 11, 14, 16), the impact law (Eqs. 12-13) and
+the search for the next hit."""
 
-from .flight import (
-           Ball,
-           G,
-           apex,
-           desired_interval,
-           flight,
-           flight_time,
-           launch_speed,
-)
+from .flight import Ball, G, desired_interval, flight, flight_time, launch_speed
+from .hits import next_hit
 from .impact import impact
 
-__all__ = ["G", "Ball", "apex", "desired_interval", "flight", "flight_time", "launch_speed",
-           "impact"]
+__all__ = ["Ball", "G", "flight", "flight_time", "launch_speed", "desired_interval", "impact", "next_hit"]

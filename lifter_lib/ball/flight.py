@@ -120,30 +120,6 @@ def desired_interval(H, y_hit, g=G):
     return 2.0 * launch_speed(H, y_hit, g) / g
 
 
-def apex(h0, v0, g=G):
-    """The highest point of a drag-free flight, ``h0 + v0^2 / (2 g)`` (Eq. 14 read backwards).
-
-    Parameters
-    ----------
-    h0, v0 : float or array_like
-        Launch height [m] and speed [m/s]; a falling ball (``v0 <= 0``) has its apex at ``h0``.
-    g : float, optional
-        Gravity [m/s^2].
-
-    Returns
-    -------
-    float or ndarray
-        The apex height [m].
-
-    Examples
-    --------
-    >>> round(apex(0.029, launch_speed(0.25, 0.029)), 12)
-    0.25
-    """
-    v = max(v0, 0.0) if type(v0) is float else np.maximum(v0, 0.0)
-    return h0 + v * v / (2.0 * g)
-
-
 def flight_from_interval(T, y_from, y_to, g=G):
     """The drag-free flight between two measured hits, without e: ``v_out = (y_to - y_from + g T^2/2) / T``."""
     v_out = (y_to - y_from + 0.5 * g * T * T) / T
@@ -170,8 +146,8 @@ class Ball:
 
     Examples
     --------
-    >>> round(Ball(drag=True).terminal_speed, 2), Ball().apex(0.0, 2.0) == apex(0.0, 2.0)
-    (8.63, True)
+    >>> round(Ball(drag=True).terminal_speed, 2), round(Ball().apex(0.029, launch_speed(0.25, 0.029)), 12)
+    (8.63, 0.25)
     """
 
     mass: float = 0.0027
@@ -261,7 +237,8 @@ class Ball:
         return np.vectorize(self.state, otypes=[float, float])(h0, v0, t)
 
     def apex(self, h0, v0):
-        """Highest point of the flight from (h0, v0); with drag ``h0 + ln(1 + v0^2/v_t^2) v_t^2/(2g)``.
+        """Highest point of the flight from (h0, v0): ``h0 + v0^2 / (2 g)`` (Eq. 14 read backwards), with
+        drag ``h0 + ln(1 + v0^2/v_t^2) v_t^2/(2g)``; a falling ball's is ``h0``.
 
         Parameters
         ----------
@@ -275,7 +252,7 @@ class Ball:
         h0 = np.asarray(h0, float)
         v = np.maximum(np.asarray(v0, float), 0.0)
         if self._plain:
-            out = apex(h0, v, self.g)
+            out = h0 + v * v / (2.0 * self.g)
         else:
             vt = self.terminal_speed
             out = h0 + 0.5 * vt * vt / self.g * np.log1p((v / vt) ** 2)
@@ -460,6 +437,3 @@ def _log_sinh(x: float) -> float:
     if x < 20.0:  # directly (also where exp(-2 x) rounds to 1, which the form below cannot take)
         return math.log(math.sinh(x))
     return x + math.log1p(-math.exp(-2.0 * x)) - math.log(2.0)
-
-
-__all__ = ["G", "Ball", "flight", "flight_time", "launch_speed", "desired_interval", "apex"]

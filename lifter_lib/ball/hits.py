@@ -190,6 +190,3 @@ def _slope_roots(slope, lo, hi, d_lo, d_hi, xtol):
         if todo.size == 0:
             break
     return t
-
-
-__all__ = ["next_hit"]

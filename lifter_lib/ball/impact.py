@@ -37,6 +37,3 @@ def impact(v_plate, v_ball, e, mass_ratio=0.0):
     2.07
     """
     return ((1.0 + e) * v_plate + (mass_ratio - e) * v_ball) / (1.0 + mass_ratio)
-
-
-__all__ = ["impact"]

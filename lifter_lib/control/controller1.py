@@ -43,7 +43,7 @@ class Controller1Params:
     Ypref : float | None
         Hit height [m above the lowest point]; None = the stroke's middle (Eq. 10).
     mass_ratio : float
-        M/M of the controller's impact model (0 = Eq. 13).
+        m/M of the controller's impact model (0 = Eq. 13, Eq. 12 otherwise).
     t_des_height : str
         "Ypref" (default) or "Yref": the height in Eq. 16.
     y_margin : float
@@ -108,6 +108,7 @@ class Controller1Params:
 
 
 def _require_finite_fields(obj) -> None:
+    """Refuse a dataclass whose fields are not all finite numbers (naming the field)."""
     for f in fields(obj):
         require_finite(f"{type(obj).__name__}.{f.name}", getattr(obj, f.name))
 
@@ -211,27 +212,8 @@ class Targets:
 
 
 def feedforward_speed(Hr, Ypref, V_bf_next, e, g=G):
-    """Eq. 15: the plate speed that sends a ball arriving at ``V_bf_next`` up to ``Hr`` (by Eq. 13).
-
-    Parameters
-    ----------
-    Hr, Ypref : float or array_like
-        Desired apex [m] and hit height [m], ``Hr > Ypref``.
-    V_bf_next : float or array_like
-        The ball's speed just before the next hit [m/s] (negative).
-    e : float or array_like
-        The nominal restitution, in (0, 1].
-    g : float, optional
-        Gravity [m/s^2].
-
-    Returns
-    -------
-    float or ndarray
-        V_ref [m/s].
-
-    Examples
-    --------
-    A ball falling at 2 m/s onto the plate at 29 mm, sent up to 0.25 m with e = 0.65:
+    """Eq. 15: the plate speed V_ref [m/s] that sends a ball arriving at ``V_bf_next`` (< 0) from the
+    hit height ``Ypref`` up to ``Hr`` (Eq. 14 solved through Eq. 13 with the nominal ``e``).
 
     >>> round(feedforward_speed(0.25, 0.029, -2.0, 0.65), 4)
     0.4741
@@ -271,9 +253,8 @@ class Failure(enum.IntEnum):
 
 
 def _height_target(k, sum_ey, Y, Kpy, Kiy, plate_units, c1: Controller1Params):
-    """Step 6: the height error (once a full bounce has been measured) and Eq. 21, in plate or
-    crank units; returns e_y, its new sum, the crank angle and plate height of the target, and
-    dY/dtheta there (Eq. 1)."""
+    """Eq. 21 in plate or crank units: e_y (0 on the first hit), its new sum, the target's crank
+    angle and plate height, and dY/dtheta there (Eq. 1)."""
     lk = c1.linkage
     first = k < 1
     e_y = where(first, 0.0, c1.Ypref - Y)
@@ -289,28 +270,9 @@ def _height_target(k, sum_ey, Y, Kpy, Kiy, plate_units, c1: Controller1Params):
 
 def step(k, t_last, y_last, sum_eT, sum_ey, t, Y, plate_speed, theta, omega, Hr, *,
          e, Kp, Ki, Kpy, Kiy, plate_units, c1: Controller1Params) -> dict:
-    """Controller 1 (Eqs. 10-21) on floats or numpy arrays, one entry per run.
-
-    Parameters
-    ----------
-    k, t_last, y_last, sum_eT, sum_ey : float or array_like
-        Controller 1's state (the fields of :class:`Controller1State`).
-    t, Y, plate_speed, theta, omega, Hr : float or array_like
-        The measurement (:class:`Measurement`); ``Hr`` above ``c1.Ypref``.
-    e, Kp, Ki, Kpy, Kiy : float or array_like
-        Per-run nominal restitution and gains.
-    plate_units : bool or array_like of bool
-        True where the gains are plate corrections (``gain_units="plate"``).
-    c1 : Controller1Params
-        The options shared by every run (linkage, Ypref, mass ratio, ...).
-
-    Returns
-    -------
-    dict
-        The targets (t_hit, T_ref, Y_ref, V_ref, M_ref, Vm_ref), the intermediate values (V_bf,
-        V_ba, V_bf_next, e_T, e_y), the new state (k, t_last, y_last, sum_eT, sum_ey) and
-        ``fail`` (:class:`Failure` codes). :func:`next_targets` is this function for one run.
-    """
+    """Controller 1 (Eqs. 10-21) on floats or arrays over runs: the state's and the measurement's
+    fields, per-run ``e`` and gains, and the shared options ``c1``. Returns a dict of the
+    :class:`Targets` fields, the new state's fields and ``fail`` (:class:`Failure` codes)."""
     g, Ypref = c1.g, c1.Ypref
     # 1. the flight that just ended (from the previous hit, or the release): V_bf(k) without e
     T_meas = t - t_last
@@ -403,7 +365,3 @@ def next_targets(state: Controller1State, meas: Measurement, params: Controller1
     targets = Targets(f["t_hit"], f["T_ref"], f["Y_ref"], f["V_ref"], f["M_ref"], f["Vm_ref"], f["V_bf"],
                       f["V_ba"], f["V_bf_next"], f["e_T"], f["e_y"])
     return targets, Controller1State(state.k + 1, f["t_last"], f["y_last"], f["sum_eT"], f["sum_ey"])
-
-
-__all__ = ["Controller1Params", "Controller1State", "Measurement", "Targets",
-           "next_targets", "step", "feedforward_speed", "choose_revolution"]

@@ -1,7 +1,7 @@
 """Minimum-energy control with a fixed terminal state (Section 3.1, Eqs. 3-8).
 
 For y'' = a u (Eq. 2) the least-energy input (Eq. 5) is ``u(t) = -a (C1 t + C2)`` (Eq. 6, with the
-factor ``a`` and the sign of C2 corrected; :func:`printed_coefficients` gives the printed form).
+factor ``a`` and the sign of C2 corrected: the paper prints ``+C2``).
 """
 
 from __future__ import annotations
@@ -48,22 +48,6 @@ def coefficients(y0, v0, yT, vT, T, a=1.0):
     return C1, C2
 
 
-def printed_coefficients(y0, v0, yT, vT, T, a=1.0):
-    """C1 and C2 exactly as Eq. 6 prints them (C2 with the wrong sign), for comparison only.
-
-    Parameters
-    ----------
-    y0, v0, yT, vT, T, a
-        As for :func:`coefficients`.
-
-    Returns
-    -------
-    C1, C2 : float or ndarray
-    """
-    C1, C2 = coefficients(y0, v0, yT, vT, T, a)
-    return C1, -C2
-
-
 def plan_input(C1, C2, t, a=1.0):
     """The input ``u(t) = -a (C1 t + C2)`` [V] (Eq. 6 with the factor ``a`` that Eq. 7 implies)."""
     return -a * (C1 * t + C2)
@@ -91,6 +75,11 @@ def plan_energy(C1, C2, T, a=1.0):
     Returns
     -------
     float or ndarray
+
+    Examples
+    --------
+    >>> plan_energy(*coefficients(0.0, 0.0, 1.0, 0.0, 1.0), 1.0)
+    12.0
     """
     return a * a * (C1 * C1 * T**3 / 3.0 + C1 * C2 * T * T + C2 * C2 * T)
 
@@ -102,16 +91,8 @@ def held_input(C1, C2, a, t0, ts, hold: str = "mid"):
 
 @dataclass(frozen=True)
 class MinEnergyPlan:
-    """The minimum-energy trajectory from (y0, v0) to (yT, vT) in time T (Eqs. 6-8).
-
-    Parameters
-    ----------
-    y0, v0, yT, vT : float
-        Boundary values [rad, rad/s] (Eqs. 3-4).
-    T : float
-        Horizon [s], > 0.
-    a : float, optional
-        Model gain [rad/(V s^2)], > 0.
+    """The minimum-energy trajectory (Eqs. 6-8) from (y0, v0) to (yT, vT) [rad, rad/s] in time T [s]
+    for the model gain ``a`` [rad/(V s^2)]; checked when built.
 
     Examples
     --------
@@ -153,48 +134,18 @@ class MinEnergyPlan:
         return tuple(float(c) for c in coefficients(self.y0, self.v0, self.yT, self.vT, self.T, self.a))
 
     def input(self, t):
-        """u(t) [V] (Eq. 6, corrected), ``t`` [s] from the plan's start (float or array).
-
-        Parameters
-        ----------
-        t : float or array_like
-
-        Returns
-        -------
-        float or ndarray
-        """
+        """u(t) [V] (Eq. 6, corrected), ``t`` [s] from the plan's start (float or array)."""
         return plan_input(*self.C, np.asarray(t, dtype=float), self.a)
 
     def position(self, t):
-        """y(t) [rad] (Eq. 7), ``t`` [s] from the plan's start (float or array).
-
-        Parameters
-        ----------
-        t : float or array_like
-
-        Returns
-        -------
-        float or ndarray
-        """
+        """y(t) [rad] (Eq. 7), ``t`` [s] from the plan's start (float or array)."""
         return plan_state(self.y0, self.v0, *self.C, np.asarray(t, dtype=float), self.a)[0]
 
     def speed(self, t):
-        """y'(t) [rad/s] (Eq. 8), ``t`` [s] from the plan's start (float or array).
-
-        Parameters
-        ----------
-        t : float or array_like
-
-        Returns
-        -------
-        float or ndarray
-        """
+        """y'(t) [rad/s] (Eq. 8), ``t`` [s] from the plan's start (float or array)."""
         return plan_state(self.y0, self.v0, *self.C, np.asarray(t, dtype=float), self.a)[1]
 
     @property
     def energy(self) -> float:
         """The cost of Eq. 5 [V^2 s] (:func:`plan_energy`)."""
         return float(plan_energy(*self.C, self.T, self.a))
-
-
-__all__ = ["HOLDS", "coefficients", "printed_coefficients", "plan_energy", "MinEnergyPlan"]

@@ -54,8 +54,7 @@ class MotorRun:
     def __post_init__(self):
         n = np.shape(self.t)
         require(len(n) == 1 and n[0] >= 1, f"MotorRun.t must be a 1-d array of sample instants, got shape {n}")
-        for name in ("angle", "speed"):
-            require(np.shape(getattr(self, name)) == n, f"MotorRun.{name} must have the shape of t, {n}")
+        require(np.shape(self.angle) == n == np.shape(self.speed), f"MotorRun.angle and speed must have the shape of t, {n}")
         require(np.shape(self.u) == (n[0] - 1,), f"MotorRun.u must hold one input per sample, shape ({n[0] - 1},)")
         require(np.ndim(self.replans) == 1 and np.size(self.replans) >= 1, "MotorRun.replans must list the plans made")
 
@@ -86,27 +85,8 @@ class MotorRun:
 
 
 def updates_due(t, t0, dh, n):
-    """The re-plan schedule of Section 3.2: how many update instants have been reached at ``t``.
-
-    Parameters
-    ----------
-    t, t0 : float or array_like
-        The present time and the first update instant (the plan's start) [s].
-    dh : float or array_like
-        The update interval [s], > 0 (``T/N``; ``inf`` for a single plan).
-    n : int or array_like
-        The number of update instants.
-
-    Returns
-    -------
-    int or ndarray of int
-        The number of instants ``t0 + i dh <= t`` (to 1 ns), between 0 and ``n``.
-
-    Examples
-    --------
-    >>> updates_due(0.3, 0.0, 0.125, 4)
-    3
-    """
+    """The re-plan schedule of Section 3.2: how many of the ``n`` update instants ``t0 + i dh``
+    (``dh = T/N``; ``inf`` for a single plan) are at or before ``t`` (to 1 ns)."""
     x = (t - t0 + _EPS) / dh
     if isinstance(x, float):
         return 0 if x < 0 else (min(math.floor(x) + 1, n) if math.isfinite(x) else n)
@@ -138,31 +118,12 @@ def _n_samples(T: float, ts: float) -> int:
 
 
 class Controller2:
-    """Controller 2 as a sampled controller: asked for the held input of each sample (Eqs. 6-8).
+    """Controller 2 as a sampled controller (Eqs. 6-8 re-planned from the measured state).
 
-    :meth:`start` sets a target; :meth:`input` (one sample) or :meth:`inputs` (up to the next
-    update) give the held inputs, re-planning Eqs. 6-8 from the measured state at the update
-    instants of ``scheme``: ``"classical"`` (one plan at ``t0``), ``"constant"`` (Fig. 5a: every
-    ``dh`` a plan of length ``horizon``, default ``t_final - t0``) or ``"shrinking"`` (Fig. 5b:
-    ``N`` updates ``t0 + i (t_final - t0)/N``, each over ``t_final - t``). After ``t_final``: 0 V.
-    Unlike :func:`shrinking_horizon` it accepts ``dh <= ts`` (a predicted hit can come soon):
+    ``scheme`` sets the update instants: "classical" (one plan at ``t0``), "constant" (Fig. 5a:
+    every ``dh`` a plan of length ``horizon``) or "shrinking" (Fig. 5b: ``N`` updates, each over
+    ``t_final - t``); after ``t_final`` 0 V. It accepts ``dh <= ts`` (a hit can be predicted soon):
     several update instants inside one sample then give one plan.
-
-    Parameters
-    ----------
-    N : int, optional
-        Division number of the shrinking horizon.
-    a_model, ts : float, optional
-        The gain of the model ``a / s^2`` the plan inverts [rad/(V s^2)]; the sampling time [s].
-    hold : {"mid", "start"}, optional
-        How the plan becomes a held value (:func:`held_input`).
-    scheme : {"classical", "constant", "shrinking"}, optional
-    dh, horizon : float, optional
-        Update interval and plan length of the ``"constant"`` scheme [s].
-
-    Examples
-    --------
-    Fig. 7's start: from rest towards (4 pi, 5.3 pi) at 0.5 s, N = 4 updates.
 
     >>> c = Controller2(N=4, a_model=1.0, ts=0.005)
     >>> c.start(0.0, (0.0, 0.0), 4 * 3.14, 5.3 * 3.14, 0.5)
@@ -187,15 +148,7 @@ class Controller2:
         self.replans: list[float] = []
 
     def start(self, t0: float, x0, yT: float, vT: float, t_final: float) -> None:
-        """Set a new target ``(yT, vT)`` at ``t_final``; the first plan is made at ``t0``.
-
-        Parameters
-        ----------
-        t0, x0 : float, array_like
-            When the first plan is made [s], and the crank's angle [rad] and speed [rad/s] then.
-        yT, vT, t_final : float
-            Target angle [rad] and speed [rad/s] (Eq. 4), and when to reach them [s], after ``t0``.
-        """
+        """A new target (Eq. 4) ``(yT, vT)`` at ``t_final``; the first plan is made at ``t0`` from ``x0``."""
         T = t_final - t0
         require(math.isfinite(T) and T > 0, f"target time must be after the start (t_final - t0 = {T:g} s)")
         if self.scheme == "shrinking":
@@ -210,6 +163,7 @@ class Controller2:
         self._plan = None
 
     def _replan(self, t: float, x) -> None:
+        """Solve Eq. 6 again from the state ``x`` measured at ``t``."""
         t0, yT, vT, tf, _, _ = self._target
         if self.scheme == "constant":
             T = self.horizon if self.horizon is not None else tf - t0
@@ -241,38 +195,15 @@ class Controller2:
         return True
 
     def input(self, t: float, x) -> float:
-        """The held input [V] over the sample ``[t, t + ts)``, for the measured state ``x``.
-
-        Parameters
-        ----------
-        t, x : float, array_like
-            The sample's start [s] and the crank's measured angle [rad] and speed [rad/s].
-
-        Returns
-        -------
-        float
-            0 before the first target and after it.
-        """
+        """The held input [V] over ``[t, t + ts)`` for the measured state ``x`` (0 without a target)."""
         if not self._update(t, x):
             return 0.0
         C1, C2, tp = self._plan
         return held_input(C1, C2, self.a_model, t - tp, self.ts, self.hold)
 
     def inputs(self, k: int, x, n_max: int) -> list[float]:
-        """The held inputs of samples ``k, k + 1, ...`` up to the next update instant.
-
-        Parameters
-        ----------
-        k, x : int, array_like
-            The sample index (time ``k ts``) and the crank's measured angle and speed then.
-        n_max : int
-            The most values wanted (>= 1); at least one is given.
-
-        Returns
-        -------
-        list of float
-            The voltages [V].
-        """
+        """The held inputs [V] of samples ``k, k + 1, ...`` up to the next update instant (1 to
+        ``n_max`` values), for the state ``x`` measured at sample ``k``."""
         t = k * self.ts
         if not self._update(t, x):
             return [0.0] * n_max
@@ -288,39 +219,9 @@ class Controller2:
 
 
 def controller2(t0, x0, yT, vT, t_final, *, N=4, a_model=1.0, ts=0.005, hold="mid"):
-    """The library's Controller 2 in the simulator's protocol: a generator, one input per sample.
-
-    :func:`lifter_lib.sim.simulate` calls it after each hit (``controller2=rhc.controller2``):
-    it yields the held input of the sample starting at ``t0``, then of every next sample, and
-    receives each sample's measured state (``x = yield u``); it returns at ``t_final``. It runs a
-    shrinking-horizon :class:`Controller2` (Section 3.2).
-
-    Parameters
-    ----------
-    t0 : float
-        The start of the first sample [s] (a whole number of ``ts``).
-    x0 : array_like, shape (2,)
-        The crank's measured angle [rad] and speed [rad/s] at ``t0``.
-    yT, vT, t_final : float
-        The target angle [rad] and speed [rad/s], and when to reach them [s].
-    N : int, optional
-        Division number.
-    a_model, ts : float, optional
-        The model's gain [rad/(V s^2)] and the sampling time [s].
-    hold : {"mid", "start"}, optional
-        How the plan is held over a sample (:func:`held_input`).
-
-    Yields
-    ------
-    float
-        The input [V] held over each sample.
-
-    Examples
-    --------
-    >>> run = controller2(0.0, (0.0, 0.0), 4 * 3.14, 5.3 * 3.14, 0.5, N=4)
-    >>> round(next(run), 3)
-    232.856
-    """
+    """The shrinking-horizon :class:`Controller2` in :func:`lifter_lib.sim.simulate`'s protocol: a
+    generator that yields each sample's held input [V] from ``t0`` to ``t_final`` and receives the
+    next sample's measured state (``x = yield u``)."""
     c = Controller2(N=N, a_model=a_model, ts=ts, hold=hold)
     c.start(t0, x0, yT, vT, t_final)
     k, x = round(t0 / ts), x0
@@ -330,17 +231,8 @@ def controller2(t0, x0, yT, vT, t_final, *, N=4, a_model=1.0, ts=0.005, hold="mi
 
 
 class Controller2Bank:
-    """:class:`Controller2`'s shrinking-horizon scheme for many runs at once (arrays over runs).
-
-    Parameters
-    ----------
-    n_runs, N : int
-        Number of runs, and the (shared) division number.
-    a_model : array_like
-        Each run's model gain [rad/(V s^2)] (one value, or one per run).
-    ts, hold
-        As for :class:`Controller2`.
-    """
+    """:class:`Controller2`'s shrinking-horizon scheme for ``n_runs`` runs at once (arrays over runs;
+    ``a_model`` one value or one per run)."""
 
     def __init__(self, n_runs: int, N: int, a_model, ts: float, hold: str = "mid"):
         self.N, self.ts, self.hold = int(N), float(ts), hold
@@ -353,37 +245,15 @@ class Controller2Bank:
         self.C1, self.C2, self.tp = np.zeros(n_runs), np.zeros(n_runs), np.zeros(n_runs)
 
     def start(self, runs, t0: float, yT, vT, t_final) -> None:
-        """New targets ``(yT, vT)`` at ``t_final`` for the runs ``runs``, planned from ``t0`` on.
-
-        Parameters
-        ----------
-        runs : array_like of int
-            The runs' indices.
-        t0 : float
-            When their first plan is made [s].
-        yT, vT, t_final : float or array_like
-            As for :meth:`Controller2.start`, one value or one per run in ``runs``.
-        """
+        """New targets ``(yT, vT)`` at ``t_final`` for the runs ``runs``, planned from ``t0`` on."""
         self.active[runs] = True
         self.t0[runs], self.yT[runs], self.vT[runs], self.tf[runs] = t0, yT, vT, t_final
         self.done[runs] = 0
         self.t_next[runs] = t0
 
     def input(self, t: float, theta, omega) -> np.ndarray:
-        """Every run's held input [V] over ``[t, t + ts)`` for the measured crank states.
-
-        Parameters
-        ----------
-        t : float
-            The sample's start [s].
-        theta, omega : ndarray, shape (n_runs,)
-            Every run's measured crank angle [rad] and speed [rad/s].
-
-        Returns
-        -------
-        ndarray, shape (n_runs,)
-            0 where a run has no target, or is past it.
-        """
+        """Every run's held input [V] over ``[t, t + ts)`` for the measured crank states (0 where a
+        run has no target, or is past it)."""
         planning = self.active & (t < self.tf - _EPS)
         r = np.nonzero(planning & (t >= self.t_next - _EPS))[0]  # an update instant has come
         if r.size:
@@ -400,6 +270,7 @@ class Controller2Bank:
 
 # ----- whole runs of the motor (the doors: a person gives the plant, the boundary values, T) -------
 def _check_run(plant: Motor, x0, yT, vT, T) -> np.ndarray:
+    """The checked initial state of a whole run (a LifterError naming the bad argument)."""
     require(isinstance(plant, Motor), "plant must be a lifter_lib.machine.motor.Motor")
     try:
         x = np.asarray(x0, dtype=float)
@@ -457,21 +328,8 @@ def open_loop(plant: Motor, x0, yT, vT, T, *, a_model: float | None = None, hold
 
 def constant_horizon(plant: Motor, x0, yT, vT, T, *, horizon: float | None = None, dh: float,
                      a_model: float | None = None, hold: str = "mid") -> MotorRun:
-    """Conventional receding horizon (Fig. 5a): every ``dh``, re-plan to ``(yT, vT)`` over ``horizon``.
-
-    Parameters
-    ----------
-    plant, x0, yT, vT, T, a_model, hold
-        As for :func:`open_loop`.
-    horizon : float, optional
-        Length of every plan [s] (default ``T``); at least ``dh``.
-    dh : float
-        Update interval [s], longer than the sampling time (Section 3.1).
-
-    Returns
-    -------
-    MotorRun
-    """
+    """Conventional receding horizon (Fig. 5a): every ``dh`` (> ts, Section 3.1), re-plan to
+    ``(yT, vT)`` over ``horizon`` (default ``T``); other arguments as for :func:`open_loop`."""
     x0 = _check_run(plant, x0, yT, vT, T)
     horizon = float(T) if horizon is None else require_finite("horizon", horizon)
     dh = _check_dh(dh, plant.ts)
@@ -483,27 +341,9 @@ def constant_horizon(plant: Motor, x0, yT, vT, T, *, horizon: float | None = Non
 
 def shrinking_horizon(plant: Motor, x0, yT, vT, T, *, N: int, a_model: float | None = None,
                       hold: str = "mid") -> MotorRun:
-    """The paper's receding horizon (Fig. 5b, Section 3.2) with ``N`` update intervals ``dh = T/N``.
+    """The paper's receding horizon (Fig. 5b, Section 3.2): at each of ``N`` update instants
+    ``i T/N`` Eq. 6 is solved again over the remaining horizon (``T/N`` > ts, Section 3.1).
 
-    At each update instant ``i dh`` (the first sample at or after it) the state is measured and
-    Eq. 6 solved again over the remaining horizon; in between, the plan is held at every sample.
-
-    Parameters
-    ----------
-    plant, x0, yT, vT, T, a_model, hold
-        As for :func:`open_loop`.
-    N : int
-        Division number; ``dh = T/N`` must exceed the sampling time (Section 3.1).
-
-    Returns
-    -------
-    MotorRun
-
-    Examples
-    --------
-    Fig. 7 with N = 4 on the plant a/(s (s + 0.3)): the final speed misses 5.3 pi by about 6 %.
-
-    >>> from lifter_lib.machine.motor import Motor
     >>> run = shrinking_horizon(Motor(a=1.0, alpha=0.3, ts=0.005), (0.0, 0.0), 4 * 3.14, 5.3 * 3.14, 0.5, N=4)
     >>> len(run.replans), round(run.final_speed_error, 3)
     (4, -0.968)
@@ -517,21 +357,9 @@ def shrinking_horizon(plant: Motor, x0, yT, vT, T, *, N: int, a_model: float | N
 # ----- the scenarios of Section 3.3 ----------------------------------------------------------------
 @dataclass(frozen=True)
 class Scenario:
-    """A Section 3.3 run: boundary values in multiples of ``pi`` and the simulation settings.
-
-    Parameters
-    ----------
-    name : str
-        A label.
-    y0_pi, v0_pi, yT_pi, vT_pi : float
-        Initial (Eq. 3) and terminal (Eq. 4) angle [pi rad] and speed [pi rad/s].
-    T, N, ts : float, int, float
-        Horizon [s], division number (dh = T/N) and sampling time [s].
-    alpha, a : float
-        Pole [1/s] and gain [rad/(V s^2)] of the true plant (second Eq. 9).
-    pi : float
-        The value used for pi (paper: 3.14, :data:`PRINTED_PI`).
-    """
+    """A Section 3.3 run: initial (Eq. 3) and terminal (Eq. 4) angle and speed in multiples of ``pi``
+    (paper: 3.14, :data:`PRINTED_PI`), horizon ``T``, division number ``N``, sampling time ``ts``,
+    and the true plant's pole ``alpha`` and gain ``a`` (second Eq. 9)."""
 
     name: str
     y0_pi: float
@@ -559,7 +387,7 @@ class Scenario:
 
     @property
     def x0(self) -> np.ndarray:
-        """(y0, v0) [rad, rad/s]."""
+        """(y0, v0) [rad, rad/s] (Eq. 3)."""
         return np.array([self.y0_pi * self.pi, self.v0_pi * self.pi])
 
     @property
@@ -573,71 +401,27 @@ class Scenario:
         return self.vT_pi * self.pi
 
     def plant(self) -> Motor:
-        """The true plant a/(s(s+alpha)) sampled at ts (second Eq. 9).
-
-        Returns
-        -------
-        Motor
-        """
+        """The true plant a/(s(s+alpha)) sampled at ts (second Eq. 9)."""
         return Motor(a=self.a, alpha=self.alpha, ts=self.ts)
 
     def with_(self, **changes) -> Scenario:
-        """A copy with some fields changed (validated again).
-
-        Parameters
-        ----------
-        **changes
-            New values of fields (``N=10``, ``alpha=0.0``, ...).
-
-        Returns
-        -------
-        Scenario
-        """
+        """A copy with some fields changed (``N=10``, ``alpha=0.0``, ...), validated again."""
         unknown = sorted(set(changes) - set(self.__dataclass_fields__))
         require(not unknown, f"Scenario has no field {', '.join(unknown)}; fields are {', '.join(self.__dataclass_fields__)}")
         return replace(self, **changes)
 
     def open_loop(self, hold: str = "mid") -> MotorRun:
-        """The classical optimal control of this scenario (:func:`open_loop`, Eq. 6).
-
-        Parameters
-        ----------
-        hold : {"mid", "start"}, optional
-
-        Returns
-        -------
-        MotorRun
-        """
+        """The classical optimal control of this scenario (:func:`open_loop`, Eq. 6)."""
         return open_loop(self.plant(), self.x0, self.yT, self.vT, self.T, a_model=self.a, hold=hold)
 
     def shrinking(self, N: int | None = None, hold: str = "mid") -> MotorRun:
-        """The paper's RH control of this scenario (:func:`shrinking_horizon`; N: the scenario's).
-
-        Parameters
-        ----------
-        N : int, optional
-        hold : {"mid", "start"}, optional
-
-        Returns
-        -------
-        MotorRun
-        """
+        """The paper's RH control of this scenario (:func:`shrinking_horizon`; N: the scenario's)."""
         return shrinking_horizon(self.plant(), self.x0, self.yT, self.vT, self.T,
                                  N=self.N if N is None else N, a_model=self.a, hold=hold)
 
     def constant(self, horizon: float | None = None, hold: str = "mid") -> MotorRun:
-        """The conventional RH control (:func:`constant_horizon`, Fig. 5a) with dh = T/N.
-
-        Parameters
-        ----------
-        horizon : float, optional
-            Length of every plan [s] (default T).
-        hold : {"mid", "start"}, optional
-
-        Returns
-        -------
-        MotorRun
-        """
+        """The conventional RH control (:func:`constant_horizon`, Fig. 5a) with dh = T/N, plans of
+        length ``horizon`` (default T)."""
         return constant_horizon(self.plant(), self.x0, self.yT, self.vT, self.T, horizon=horizon,
                                 dh=self.T / self.N, a_model=self.a, hold=hold)
 
@@ -646,7 +430,3 @@ class Scenario:
 FIG6 = Scenario("Fig. 6", y0_pi=2.0, v0_pi=5.3, N=10)
 #: Fig. 7: from rest (0, 0) to (4 pi, 5.3 pi) in 0.5 s; the paper compares N = 4 (this preset) and 10.
 FIG7 = Scenario("Fig. 7", y0_pi=0.0, v0_pi=0.0, N=4)
-
-
-__all__ = ["PRINTED_PI", "MotorRun", "updates_due", "Controller2", "controller2", "Controller2Bank", "open_loop",
-           "constant_horizon", "shrinking_horizon", "Scenario", "FIG6", "FIG7"]

@@ -72,26 +72,7 @@ def plate_state(theta, omega=0.0, L=_L, L1=_L1, L2=_L2):
 
 
 def plate_height(theta, L=_L, L1=_L1, L2=_L2):
-    """Eq. 1: the height ``y`` of the plate's point P above the motor shaft [m].
-
-    Parameters
-    ----------
-    theta : float or array_like
-        Crank angle [rad].
-    L, L1, L2 : float, optional
-        Linkage dimensions [m] (default: the paper's).
-
-    Returns
-    -------
-    float or ndarray
-
-    Examples
-    --------
-    The paper's linkage at the top of its stroke (crank and rod in one line):
-
-    >>> round(plate_height(1.1102), 5)
-    0.20156
-    """
+    """Eq. 1: the height ``y`` [m] of the plate's point P above the motor shaft at crank angle ``theta``."""
     return _eq1(theta, L, L1, L2)[4]
 
 
@@ -264,25 +245,8 @@ class Linkage:
                             method="bounded", options={"xatol": 1e-12})
         return float(r.x)
 
-    def theta_from_height(self, y):
-        """Crank angle on the rising branch where P is at height ``y`` (:func:`rising_angle`).
-
-        Parameters
-        ----------
-        y : float or array_like
-            Height of P above the motor shaft [m], in [y_min, y_max]; else a LifterError.
-
-        Returns
-        -------
-        float or ndarray
-            The crank angle [rad].
-        """
-        y = np.asarray(y, dtype=float)
-        _inside("plate height", y, self.y_min, self.y_max, " m (heights above the motor shaft)")
-        return _out(rising_angle(y, *self.dims))
-
     def theta_from_displacement(self, Y):
-        """Crank angle on the rising branch for a displacement ``Y`` above the lowest point.
+        """Crank angle on the rising branch for a displacement ``Y`` above the lowest point (Eq. 1 inverted).
 
         Parameters
         ----------
@@ -295,8 +259,11 @@ class Linkage:
             The crank angle [rad].
         """
         Y = np.asarray(Y, dtype=float)
-        _inside("plate displacement", Y, 0.0, self.stroke, " m")
-        return self.theta_from_height(np.clip(Y + self.y_min, self.y_min, self.y_max))
+        bad = ~np.isfinite(Y) | (Y < -1e-12) | (Y > self.stroke + 1e-12)
+        if np.any(bad):
+            first = float(np.atleast_1d(Y)[np.atleast_1d(bad)][0])
+            raise LifterError(f"plate displacement {first:.6g} m is outside the stroke [0, {self.stroke:.6g}] m")
+        return _out(rising_angle(np.clip(Y + self.y_min, self.y_min, self.y_max), *self.dims))
 
     def joints(self, theta):
         """The shaft, the crank pin and P at crank angle ``theta``, as (x, y) points [m].
@@ -312,14 +279,3 @@ class Linkage:
         """
         pin = (self.L1 * np.cos(theta), self.L1 * np.sin(theta))
         return (0.0, 0.0), pin, (self.L, float(self.height(theta)))
-
-
-def _inside(what, x, lo, hi, unit):
-    """Refuse values of ``x`` outside ``[lo, hi]`` (to 1e-12) or not finite, naming the first."""
-    bad = ~np.isfinite(x) | (x < lo - 1e-12) | (x > hi + 1e-12)
-    if np.any(bad):
-        first = float(np.atleast_1d(x)[np.atleast_1d(bad)][0])
-        raise LifterError(f"{what} {first:.6g} m is outside the stroke [{lo:.6g}, {hi:.6g}]{unit}")
-
-
-__all__ = ["Linkage", "plate_motion", "plate_height"]

@@ -191,6 +191,3 @@ class Motor:
         for k, u in enumerate(self.saturate(u_sequence)):
             out[k + 1] = Ad @ out[k] + Bd * u
         return out
-
-
-__all__ = ["zoh_matrices", "Motor"]

@@ -338,6 +338,3 @@ def vary(base: LiftingSetup, **per_run) -> list[LiftingSetup]:
         mo = {k: v for k, v in values.items() if k in PER_RUN_MOTOR}
         out.append(replace(s, c1=replace(s.c1, **c1), motor=replace(s.motor, **mo)) if c1 or mo else s)
     return out
-
-
-__all__ = ["simulate_batch", "vary"]

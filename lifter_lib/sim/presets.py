@@ -57,6 +57,3 @@ def preset(name: str, **overrides) -> LiftingSetup:
     if unknown:
         raise LifterError(f"preset {name}: LiftingSetup has no field {', '.join(unknown)}")
     return replace(s, **overrides) if overrides else s
-
-
-__all__ = ["PRESETS", "preset"]

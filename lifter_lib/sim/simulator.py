@@ -40,8 +40,6 @@ from ..machine.linkage import Linkage, plate_motion, plate_state
 from ..machine.motor import Motor, propagate_crank
 from .stages import LostReason, _apply_hit, _hit_outcome, _sense_hit, plate_at
 
-MAX_ANGLE = 1e9  #: cumulative crank angles accepted [rad] (a float of 1e9 still resolves 1e-7 rad)
-
 #: Section 5's desired heights: Hr = 0.25 m for t <= 8 s, 0.4 m after.
 SECTION5_HR = ((0.0, 0.25), (8.0, 0.4))
 #: The longest run [s] a setup (and the command line) accepts: about a minute of computing.
@@ -156,9 +154,11 @@ class LiftingSetup:
         require(x <= 1e-6, f"xtol must be <= 1e-6 s (the simulator promises 1 us), got {x:g}")
 
     def _set(self, name, value):
+        """Set a field of the frozen setup (its checked value)."""
         object.__setattr__(self, name, value)
 
     def _checked_hr(self) -> tuple:
+        """``hr`` as checked (time, height) pairs: from t = 0, increasing, above Y_pref, below the ceiling."""
         try:
             hr = tuple((require_finite("hr switch time", t), require_finite("Hr", h)) for t, h in self.hr)
         except (TypeError, ValueError):
@@ -238,12 +238,7 @@ class Collisions:
         return len(self.time)
 
     def rows(self) -> list[dict]:
-        """The table as one dict per hit (NaN becomes None, for JSON).
-
-        Returns
-        -------
-        list of dict
-        """
+        """The table as one dict per hit (NaN becomes None, for JSON)."""
         cols = {n: getattr(self, n).tolist() for n in _COLUMNS}
         return [{n: (None if math.isnan(c[i]) else c[i]) for n, c in cols.items()} for i in range(len(self))]
 
@@ -755,6 +750,3 @@ def simulate(setup: LiftingSetup | None = None, *, controller1=None, controller2
         return _Run(s, controller1, flight, impact, next_hit, controller2, plate).run()
     except _Misfit as exc:
         raise LifterError(str(exc)) from None
-
-
-__all__ = ["LiftingSetup", "SimResult", "Collisions", "simulate", "SECTION5_HR", "MAX_DURATION"]

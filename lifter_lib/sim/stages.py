@@ -110,6 +110,3 @@ def _hit_outcome(v_out, v_plate, apex, hits_in_sample, ceiling):
     if rest:
         return LostReason.RESTING
     return LostReason.CEILING if apex > ceiling else LostReason.NONE
-
-
-__all__ = ["plate_at"]

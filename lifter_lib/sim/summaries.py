@@ -19,13 +19,6 @@ WINDOW = 2.0
 _EPS = 1e-9  # [s] slack for float round-off of the window ends
 
 
-def mean_apex(result: SimResult, t_from: float, t_to: float) -> float:
-    """Mean apex of the flights whose apex lies in [t_from, t_to] (NaN if none)."""
-    c = result.collisions
-    m = (c.apex_time >= t_from) & (c.apex_time <= t_to)
-    return float(np.mean(c.apex[m])) if np.any(m) else math.nan
-
-
 @dataclass(frozen=True)
 class PhaseSummary:
     """One Hr phase of a run, measured over its last ``window`` seconds."""
@@ -75,28 +68,15 @@ class PhaseSummary:
 
     def as_dict(self) -> dict:
         """JSON-ready: NaN becomes None."""
-        def num(x):
-            return None if math.isnan(x) else x
+        num = lambda x: None if math.isnan(x) else x  # noqa: E731
         return {"Hr": self.hr, "t_start": self.t_start, "t_end": self.t_end, "status": self.status, "note": self.note,
                 "window_s": self.window, "data_s": self.data_s, "n_apexes": self.n_apexes,
                 "mean_apex": num(self.mean_apex), "peak_error": num(self.error)}
 
 
 def phase_summaries(result: SimResult, window: float = WINDOW) -> list[PhaseSummary]:
-    """Every Hr phase of ``result`` with its mean apex over the phase's last ``window`` s.
-
-    Parameters
-    ----------
-    result : SimResult
-        A simulated run.
-    window : float
-        Window length [s] (Section 5 reads the last 2 s).
-
-    Returns
-    -------
-    list of PhaseSummary
-        One per phase of ``result.setup.hr``, including phases the run never reached.
-    """
+    """Every Hr phase of ``result`` (also those the run never reached) with its mean apex over the
+    phase's last ``window`` s (Section 5 reads the last 2 s)."""
     require(isinstance(result, SimResult), f"result must be a SimResult (from simulate), got {type(result).__name__}")
     window = require_positive("window", window)
     s = result.setup
@@ -142,6 +122,3 @@ def phase_peak_errors(result: SimResult, window: float = WINDOW) -> list[PhaseSu
         ``.status`` (``"short"``, ``"no data"``) before comparing a phase with the paper.
     """
     return [p for p in phase_summaries(result, window) if p.status != "not reached"]
-
-
-__all__ = ["phase_summaries", "phase_peak_errors"]
