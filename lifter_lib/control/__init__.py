@@ -1,7 +1,14 @@
 """The control (Sections 3-4): the minimum-energy plan (Eqs. 3-8), Controller 2's receding horizon
 (Section 3.2, Eq. 9) and Controller 1 (Eqs. 10-21)."""
 
-from .controller1 import Controller1Params, Controller1State, Measurement, Targets, choose_revolution, next_targets
+from .controller1 import (
+           Controller1Params,
+           Controller1State,
+           Measurement,
+           Targets,
+           choose_revolution,
+           next_targets,
+)
 from .min_energy import coefficients, plan_energy
 from .rhc import FIG6, FIG7, PRINTED_PI, MotorRun, open_loop
 
