@@ -134,16 +134,10 @@ def _chapter1() -> list[Claim]:
     from .machine.linkage import Linkage
 
     k = Linkage()
-    return [
-        Claim.judged(
-            "stroke_m",
-            0.0579,
-            round(k.stroke, 6),
-            [Rule("|stroke - 0.0579 m| [m]", abs(k.stroke - 0.0579), "<=", 1e-4)],
-            "y_max - y_min of Eq. 1 with L=0.1, L1=0.025, L2=0.2 m (the paper prints 4 digits: within 0.1 mm)",
-            "01",
-        ),
-    ]
+    return [Claim.judged("stroke_m", 0.0579, round(k.stroke, 6),
+                         [Rule("|stroke - 0.0579 m| [m]", abs(k.stroke - 0.0579), "<=", 1e-4)],
+                         "y_max - y_min of Eq. 1 with L=0.1, L1=0.025, L2=0.2 m (the paper prints 4 digits: "
+                         "within 0.1 mm)", "01")]
 
 
 # ----- Chapter 3: Section 3.3, Figs. 6-7 (Controller 2) -------------------------------------------
@@ -164,52 +158,35 @@ def _chapter3() -> list[Claim]:
     # rules: the RH error within 6 % of the target speed, and at most a third of the classical
     # error (the classical one then at least 3 x the RH one); the paper gives no numbers
     rel = "|final speed error| / target speed"
+    slightly = "N = 4 and N = 10 end with only slightly different final errors"
     return [
-        Claim.judged("fig6_final_speed_error_classical",
-                     "the classical optimal control deviates from the final speed",
-                     round(e_ol, 4),
-                     [Rule("|classical error| / |RH error|", abs(e_ol / e_rh), ">=", 3.0)],
-                     f"{pct(e_ol, v6)}; {setting}",
-                     "03"),
-        Claim.judged("fig6_final_speed_error_rh",
-                     "the RH control (N = 10, dh = 50 ms) reaches the final speed",
-                     round(e_rh, 4),
-                     [Rule(rel, abs(e_rh / v6), "<=", 0.06),
-                      Rule("|RH error| / |classical error|", abs(e_rh / e_ol), "<=", 1 / 3)],
-                     pct(e_rh, v6),
-                     "03"),
-        Claim.judged("fig7_final_speed_error_n4",
-                     "N = 4 and N = 10 end with only slightly different final errors",
-                     round(e4, 4),
-                     [Rule(rel, abs(e4 / v7), "<=", 0.06)],
+        Claim.judged("fig6_final_speed_error_classical", "the classical optimal control deviates from the final speed",
+                     round(e_ol, 4), [Rule("|classical error| / |RH error|", abs(e_ol / e_rh), ">=", 3.0)],
+                     f"{pct(e_ol, v6)}; {setting}", "03"),
+        Claim.judged("fig6_final_speed_error_rh", "the RH control (N = 10, dh = 50 ms) reaches the final speed",
+                     round(e_rh, 4), [Rule(rel, abs(e_rh / v6), "<=", 0.06),
+                                      Rule("|RH error| / |classical error|", abs(e_rh / e_ol), "<=", 1 / 3)],
+                     pct(e_rh, v6), "03"),
+        Claim.judged("fig7_final_speed_error_n4", slightly, round(e4, 4), [Rule(rel, abs(e4 / v7), "<=", 0.06)],
                      f"{pct(e4, v7)}; with the biased 'start' hold it is {s4.final_speed_error:+.3f} rad/s "
                      f"({100 * s4.final_speed_error / v7:+.1f} %) because that bias happens to offset the drag "
-                     "alpha; pi vs 3.14 scales every error by pi/3.14 and leaves the percentage unchanged",
-                     "03"),
-        Claim.judged("fig7_final_speed_error_n10",
-                     "N = 4 and N = 10 end with only slightly different final errors",
-                     round(e10, 4),
-                     [Rule(rel, abs(e10 / v7), "<=", 0.06)],
+                     "alpha; pi vs 3.14 scales every error by pi/3.14 and leaves the percentage unchanged", "03"),
+        Claim.judged("fig7_final_speed_error_n10", slightly, round(e10, 4), [Rule(rel, abs(e10 / v7), "<=", 0.06)],
                      f"{pct(e10, v7)} ('start' hold: {s10.final_speed_error:+.3f} rad/s); the N = 4 / N = 10 "
-                     f"difference is {100 * abs(e4 - e10) / v7:.1f} % of the target",
-                     "03"),
+                     f"difference is {100 * abs(e4 - e10) / v7:.1f} % of the target", "03"),
         Claim.judged("fig7_last_interval_input_slope_ratio",
-                     "the input's slope in the last interval is very great when N = 10",
-                     round(ratio, 3),
+                     "the input's slope in the last interval is very great when N = 10", round(ratio, 3),
                      [Rule("slope N = 10 / slope N = 4", ratio, ">", 1.0)],
                      f"least-squares slope of the held input over the last update interval, N = 10 over N = 4 "
                      f"({r10.last_interval_slope:.0f} vs {r4.last_interval_slope:.0f} V/s; the single open-loop "
                      f"plan's slope is {FIG7.open_loop(hold).last_interval_slope:.0f} V/s); the paper gives no "
                      "number, only that N = 10 is much steeper; the correction gains grow like 1/tau^2 but act "
-                     "on a smaller error",
-                     "03"),
+                     "on a smaller error", "03"),
     ]
 
 
 # ----- Chapter 4: the drop test (Fig. 2) ---------------------------------------------------------
 def _chapter4() -> list[Claim]:
-    import numpy as np
-
     from .sound import analyze
 
     claims = []
@@ -257,27 +234,18 @@ def _chapter4() -> list[Claim]:
 
 # ----- Chapters 5-6: the lifting simulations ----------------------------------------------------
 def _chapter5() -> list[Claim]:
-    import numpy as np
-
     from .sim.presets import preset
     from .sim.simulator import simulate
 
     r = simulate(preset("open-loop"))
     last = r.collisions.apex[-10:]
     spread = float(np.max(last) - np.min(last))
-    return [
-        Claim.judged(
-            "fig4_open_loop_peak_spread_m",
-            "peak height remains fairly constant (Fig. 4)",
-            round(spread, 9),
-            [Rule("max - min of the last 10 peaks [m]", spread, "<", 1e-3)],
-            f"preset open-loop (crank at {r.setup.crank_speed:g} rad/s, drop from {r.setup.release_height:g} m): "
-            f"max - min of the last 10 peak heights ({float(np.mean(last)):.4f} m on average)",
-            "05",
-            requires=[("the ball is still lifted at the end", r.status == "lifting"),
-                      ("at least 10 peaks", len(last) == 10)],
-        ),
-    ]
+    return [Claim.judged(
+        "fig4_open_loop_peak_spread_m", "peak height remains fairly constant (Fig. 4)", round(spread, 9),
+        [Rule("max - min of the last 10 peaks [m]", spread, "<", 1e-3)],
+        f"preset open-loop (crank at {r.setup.crank_speed:g} rad/s, drop from {r.setup.release_height:g} m): "
+        f"max - min of the last 10 peak heights ({float(np.mean(last)):.4f} m on average)", "05",
+        requires=[("the ball is still lifted at the end", r.status == "lifting"), ("at least 10 peaks", len(last) == 10)])]
 
 
 def _chapter6() -> list[Claim]:
@@ -335,8 +303,6 @@ def _chapter6() -> list[Claim]:
 
 def _fig11_integral_gain_scale() -> Claim:
     """What Fig. 11 would need: the smallest common factor on Ki and Kiy that reaches Hr in each phase."""
-    import numpy as np
-
     from .robustness import integral_gain_scale
 
     sc = integral_gain_scale()
@@ -362,8 +328,6 @@ def _fig11_integral_gain_scale() -> Claim:
 
 # ----- Chapter 7 (beyond the paper) -----------------------------------------------------------
 def _chapter7() -> list[Claim]:
-    import numpy as np
-
     from .stability.fits import map_vs_simulator
     from .stability.open_loop import crank_window, open_loop_apexes, orbit_release, period1_interval
 

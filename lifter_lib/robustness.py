@@ -63,7 +63,7 @@ class MapResult:
     tol: float
 
 
-SPECIAL_NAMES = ("gain_scale", "a_ratio", "e_error")  #: the grid names :func:`success_map` adds to :func:`vary`'s
+SPECIAL_NAMES = ("gain_scale", "a_ratio", "e_error")  #: the grid names :func:`success_maps` adds to :func:`vary`'s
 
 
 def _checked_grid(x_name: str, x, y_name: str, y):
@@ -96,41 +96,17 @@ def _grid_fields(base: LiftingSetup, x_name: str, x, y_name: str, y, fixed: dict
     return per, X.shape
 
 
-def success_map(base: LiftingSetup, x_name: str, x, y_name: str, y, *, tol: float = 0.01,
-                progress=None, **fixed) -> MapResult:
-    """One success map: the batch over the grid x × y of two per-run fields.
-
-    Parameters
-    ----------
-    base : LiftingSetup
-        The scenario (Controller 1, no drag: the batch's conditions).
-    x_name, y_name : str
-        The two fields varied.
-    x, y : array_like
-        Their grids.
-    tol : float, optional
-        Success: the steady error is at most this [m].
-    progress : callable, optional
-        ``progress(done, total)``, as in :func:`~lifter_lib.sim.batch.simulate_batch`.
-    **fixed
-        Other per-run fields, the same for every run.
-
-    Returns
-    -------
-    MapResult
-    """
-    return success_maps(base, [(x_name, x, y_name, y, fixed)], tol=tol, progress=progress)[0]
-
-
 def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None) -> list[MapResult]:
-    """Several success maps from one batch (the batched simulator's cost per sample is shared).
+    """Success maps over grids of two per-run fields, from one batch (its cost per sample is shared).
 
     Parameters
     ----------
     base : LiftingSetup
-        The scenario every run starts from (e.g. ``preset("fig11")``).
+        The scenario every run starts from (Controller 1, no drag; e.g. ``preset("fig11")``).
     grids : sequence
-        ``(x_name, x, y_name, y)`` or ``(x_name, x, y_name, y, fixed)`` per map, as for :func:`success_map`.
+        ``(x_name, x, y_name, y)`` or ``(x_name, x, y_name, y, fixed)`` per map: the names of two
+        fields :func:`~lifter_lib.sim.vary` accepts (or ``gain_scale``, ``a_ratio``, ``e_error``),
+        their grids, and a dict of other per-run fields the same for every run.
     tol : float, optional
         Success: the ball is kept and the steady error is within ``tol`` [m].
     progress : callable, optional
@@ -227,17 +203,8 @@ def _model_error_cases(base: LiftingSetup) -> list:
 
 
 def preset_with_gains(gains: dict | None = None) -> LiftingSetup:
-    """Section 5's run (preset fig11), optionally with other Controller 1 gains.
-
-    Parameters
-    ----------
-    gains : dict, optional
-        Gains by name (Kp, Ki, Kpy, Kiy), e.g. :data:`DESIGNED_GAINS`.
-
-    Returns
-    -------
-    LiftingSetup
-    """
+    """Section 5's run (preset fig11), optionally with other Controller 1 gains by name (Kp, Ki, Kpy,
+    Kiy; e.g. :data:`DESIGNED_GAINS`)."""
     s = preset("fig11")
     if gains is not None:
         unknown = sorted(set(map(str, gains)) - set(GAIN_NAMES))
@@ -246,7 +213,7 @@ def preset_with_gains(gains: dict | None = None) -> LiftingSetup:
     return s
 
 
-# ----- what Fig. 11 would need to reach Hr inside each phase (see the module docstring) -----------
+# ----- what Fig. 11 would need to reach Hr inside each phase --------------------------------------
 @dataclass(frozen=True)
 class GainScaleScan:
     """The scan of :func:`integral_gain_scale`."""
@@ -281,26 +248,14 @@ class GainScaleScan:
 
 
 def scale_integral_gains(setup: LiftingSetup, factor: float) -> LiftingSetup:
-    """``setup`` with Controller 1's Ki and Kiy multiplied by ``factor`` >= 0 (Kp, Kpy unchanged).
-
-    Parameters
-    ----------
-    setup : LiftingSetup
-        The run.
-    factor : float
-        The common factor.
-
-    Returns
-    -------
-    LiftingSetup
-    """
+    """``setup`` with Controller 1's Ki and Kiy multiplied by ``factor`` >= 0 (Kp, Kpy unchanged)."""
     require(factor >= 0, f"the integral-gain factor must be >= 0, got {factor:g}")
     return replace(setup, c1=replace(setup.c1, Ki=factor * setup.c1.Ki, Kiy=factor * setup.c1.Kiy))
 
 
 def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, step: float = 0.05,
                         max_factor: float = 15.0) -> GainScaleScan:
-    """The smallest common factor on Ki and Kiy with which each phase of the run ends at Hr (see the module).
+    """The smallest common factor on Ki and Kiy with which each phase of the run ends at Hr (Fig. 11).
 
     Parameters
     ----------
@@ -338,5 +293,4 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
     return GainScaleScan(factors, errors, B.lost.copy(), hr, reached, factor, tol, eig, s)
 
 
-__all__ = ["DESIGNED_GAINS", "integral_gain_scale", "model_error_table", "preset_with_gains",
-           "reach_bounces", "scale_integral_gains", "success_map", "success_maps"]
+__all__ = ["DESIGNED_GAINS", "integral_gain_scale", "model_error_table", "reach_bounces", "success_maps"]

@@ -21,8 +21,8 @@ def test_plots_return_axes():
     assert plots.bifurcation(scan, window=st.crank_window()) is not None
     a = st.analyse_loop(st.LoopSetup())
     assert plots.eigenvalues(a.eigenvalues, a.eigenvalues * 1.01) is not None
-    m = robustness.success_map(preset("fig11", duration=2.0, hr=((0.0, 0.25),)), "e_error", [-0.02, 0.0],
-                          "gain_scale", [0.5, 1.0])
+    m, = robustness.success_maps(preset("fig11", duration=2.0, hr=((0.0, 0.25),)),
+                                 [("e_error", [-0.02, 0.0], "gain_scale", [0.5, 1.0])])
     assert m.kept.shape == (2, 2)
     assert plots.success_map(m) is not None
     txt = plots.markdown_table([{"a": 1.0, "b": float("nan")}], ["a", "b"])

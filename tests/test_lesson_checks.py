@@ -168,7 +168,7 @@ def test_success_maps_share_one_batch_and_match_separate_maps():
     g1 = ("e_error", [-0.02, 0.0, 0.02], "gain_scale", [0.5, 1.0])
     g2 = ("alpha", [0.0, 3.0], "a_ratio", [1.0], {"mic_jitter": 0.0})
     together = robustness.success_maps(base, [g1, g2])
-    apart = [robustness.success_map(base, *g1), robustness.success_map(base, *g2[:4], **g2[4])]
+    apart = [robustness.success_maps(base, [g1])[0], robustness.success_maps(base, [g2])[0]]
     for a, b in zip(together, apart, strict=True):
         assert a.success.shape == b.success.shape
         np.testing.assert_array_equal(a.kept, b.kept)

@@ -74,7 +74,7 @@ def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp
 
 def progress_bar(description: str = "runs"):
     """An ipywidgets progress bar and the callback that moves it: ``bar, cb = progress_bar()``;
-    pass ``progress=cb`` to :func:`lifter_lib.sim.batch.simulate_batch` (or ``success_map``).
+    pass ``progress=cb`` to :func:`lifter_lib.sim.batch.simulate_batch` (or ``success_maps``).
 
     Parameters
     ----------
