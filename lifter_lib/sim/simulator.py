@@ -404,6 +404,7 @@ class _Run:
         self.segments.append((t, h, v))
 
     def _ball(self, t: float):
+        """The ball's height and speed at ``t`` in the current flight."""
         if self.own_flight is not None:
             h, v = self.own_flight(self.hb, self.vb, t - self.tb)
             return float(h), float(v)
@@ -432,14 +433,8 @@ class _Run:
 
     def _gap(self, t0: float, u: float):
         """The gap ball - plate and its rate in the sample from ``t0`` (the current flight)."""
-        th, om, a, alpha, dims, y_min = self.th, self.om, self.a, self.alpha, self.dims, self.y_min
-        if self.own_plate is not None:
-            def gap(t):
-                h, v = self._ball(t)
-                y, w = self._plate(t0, u, t)
-                return h - y, v - w
-            return gap
-        if self.own_flight is None and not self.ball.drag:
+        if self.own_plate is None and self.own_flight is None and not self.ball.drag:  # the fast path
+            th, om, a, alpha, dims, y_min = self.th, self.om, self.a, self.alpha, self.dims, self.y_min
             tb, hb, vb, g = self.tb, self.hb, self.vb, self.ball.g
 
             def gap(t):
@@ -450,11 +445,12 @@ class _Run:
 
         def gap(t):
             h, v = self._ball(t)
-            y, w = plate_at(th, om, u, t - t0, a, alpha, dims, y_min)
+            y, w = self._plate(t0, u, t)
             return h - y, v - w
         return gap
 
     def _lose(self, t: float, code: LostReason, text: str = "") -> None:
+        """End the run at ``t`` for the reason ``code`` (``text``: its message, default the code's)."""
         self.code, self.lost_time, self.lost_text = code, float(t), text or code.message
 
     def _inputs(self, k: int, th: float, om: float, n_left: int) -> list:
