@@ -52,7 +52,3 @@ def nonfinite(x):
     """Elementwise: True where ``x`` is NaN or infinite."""
     return not math.isfinite(x) if type(x) is float else ~np.isfinite(x)
 
-
-def isfinite(x) -> bool:
-    """True when every value of ``x`` is finite."""
-    return math.isfinite(x) if type(x) is float else bool(np.all(np.isfinite(x)))
