@@ -38,6 +38,12 @@ def reach_bounces(apex, time, hr_col, Hr: float, t_from: float, tol: float) -> f
     float
         The number of bounces; NaN when the phase has no hit or never settles (with three good
         bounces left).
+
+    Examples
+    --------
+    >>> reach_bounces([0.2, 0.24, 0.249, 0.251, 0.25, 0.2502], [0.4, 0.8, 1.2, 1.6, 2.0, 2.4], [0.25] * 6,
+    ...               0.25, 0.0, 0.005)
+    2.0
     """
     apex, time, hr_col = (np.asarray(v, dtype=float) for v in (apex, time, hr_col))
     idx = np.nonzero((time > t_from) & np.isclose(hr_col, Hr))[0]

@@ -237,6 +237,13 @@ def choose_revolution(theta_base, theta_now, omega_now, omega_target, horizon):
     -------
     float or ndarray
         The cumulative target angle M_ref [rad], greater than ``theta_now``.
+
+    Examples
+    --------
+    The crank at 10 rad turning at 16 rad/s, to be at -0.5 rad (mod 2 pi) at 16 rad/s in 0.46 s:
+
+    >>> round(choose_revolution(-0.5, 10.0, 16.0, 16.0, 0.46), 4)
+    18.3496
     """
     want = theta_now + 0.5 * (omega_now + omega_target) * horizon
     M = theta_base + TWO_PI * rint((want - theta_base) / TWO_PI)

@@ -320,6 +320,14 @@ def open_loop(plant: Motor, x0, yT, vT, T, *, a_model: float | None = None, hold
     Returns
     -------
     MotorRun
+
+    Examples
+    --------
+    Fig. 7's plan from rest on the plant a/(s (s + 0.3)), never corrected, misses 5.3 pi by 3.5 rad/s:
+
+    >>> run = open_loop(Motor(), (0.0, 0.0), 4 * 3.14, 5.3 * 3.14, 0.5)
+    >>> len(run.replans), round(run.final_speed_error, 3)
+    (1, -3.527)
     """
     x0 = _check_run(plant, x0, yT, vT, T)
     c = Controller2(a_model=plant.a if a_model is None else a_model, ts=plant.ts, hold=hold, scheme="classical")

@@ -120,5 +120,11 @@ def phase_peak_errors(result: SimResult, window: float = WINDOW) -> list[PhaseSu
     list of PhaseSummary
         :func:`phase_summaries` without the phases that start after the run ends; check
         ``.status`` (``"short"``, ``"no data"``) before comparing a phase with the paper.
+
+    Examples
+    --------
+    >>> from lifter_lib.sim import preset, simulate
+    >>> [(hr, round(mean, 4)) for hr, mean, _ in phase_peak_errors(simulate(preset("fig11", duration=4.0)))]
+    [(0.25, 0.2334)]
     """
     return [p for p in phase_summaries(result, window) if p.status != "not reached"]
