@@ -37,8 +37,7 @@ def solve_ivp_run(setup, rtol=1e-12, atol=1e-14):
     e, r = setup.e_real, setup.mass_ratio_real
     ctrl2 = Controller2(N=setup.N, a_model=setup.a_model or a, ts=ts, hold=setup.hold)
     state = Controller1State.at_release(0.0, setup.release_height)
-    th0 = lk.theta_bottom if setup.plate_start == "bottom" else lk.theta_from_displacement(setup.c1.Ypref)
-    y = np.array([th0, 0.0, setup.release_height, 0.0])
+    y = np.array([setup.theta_start, 0.0, setup.release_height, 0.0])
 
     def gap(t, y, u):
         return y[2] - lk.displacement(y[0])

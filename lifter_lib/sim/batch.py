@@ -150,8 +150,7 @@ class _Batch:
         self.n_samples = int(round(s0.duration / self.ts))
         self.max_hits = int(s0.duration / 0.05) + 60
         self._noise(setups, arr(lambda s: s.mic_jitter), arr(lambda s: s.pot_noise))
-        th0 = lk.theta_bottom if s0.plate_start == "bottom" else float(lk.theta_from_displacement(self.c1.Ypref))
-        self.th = arr(lambda s: th0 if s.theta0 is None else float(s.theta0))
+        self.th = arr(lambda s: s.theta_start)
         self.om = np.zeros(R)
         self.tb, self.hb, self.vb = np.zeros(R), arr(lambda s: float(s.release_height)), np.zeros(R)
         self.t_up, self.t_down = self.ball.above(self.hb, self.vb, self.top)

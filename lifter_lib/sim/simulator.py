@@ -175,6 +175,14 @@ class LiftingSetup:
         """The slider-crank (Eq. 1), Controller 1's (``c1.linkage``)."""
         return self.c1.linkage
 
+    @property
+    def theta_start(self) -> float:
+        """The crank angle at t = 0 [rad]: ``theta0``, else where ``plate_start`` puts the plate."""
+        if self.theta0 is not None:
+            return float(self.theta0)
+        lk = self.linkage
+        return lk.theta_bottom if self.plate_start == "bottom" else float(lk.theta_from_displacement(self.c1.Ypref))
+
     def hr_at(self, t):
         """The desired height in force at time ``t`` [m] (the last switch strictly before ``t``).
 
@@ -373,12 +381,7 @@ class _Run:
         self.own_flight, self.impact, self.hit_finder = _student_part("flight", flight, 2), impact or _impact, hit_finder
         if impact is not None:
             self.impact = _student_part("impact", impact, 1)
-        if s.theta0 is not None:
-            self.th = float(s.theta0)
-        elif s.plate_start == "bottom":
-            self.th = lk.theta_bottom
-        else:
-            self.th = float(lk.theta_from_displacement(s.c1.Ypref))
+        self.th = s.theta_start
         self.om = float(s.crank_speed) if self.open_control else 0.0
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
