@@ -58,7 +58,7 @@ def test_apex_without_and_with_drag():
     b = Ball()
     assert b.apex(0.02, 2.0) == pytest.approx(0.02 + 4.0 / (2 * G), rel=1e-14)
     bd = Ball(drag=True)
-    h_top, v_top = bd.state(0.02, 2.0, bd.time_to_apex(2.0))
+    h_top, v_top = bd.state(0.02, 2.0, float(bd.rise(2.0)[0]))
     assert abs(v_top) < 1e-12 and bd.apex(0.02, 2.0) == pytest.approx(h_top, abs=1e-13)
     assert bd.apex(0.02, 2.0) < b.apex(0.02, 2.0)
 

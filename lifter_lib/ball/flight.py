@@ -249,32 +249,8 @@ class Ball:
         -------
         float or ndarray
         """
-        h0 = np.asarray(h0, float)
-        v = np.maximum(np.asarray(v0, float), 0.0)
-        if self._plain:
-            out = h0 + v * v / (2.0 * self.g)
-        else:
-            vt = self.terminal_speed
-            out = h0 + 0.5 * vt * vt / self.g * np.log1p((v / vt) ** 2)
+        out = np.asarray(h0, float) + self.rise(np.maximum(np.asarray(v0, float), 0.0))[1]
         return float(out) if out.ndim == 0 else out
-
-    def time_to_apex(self, v0) -> float:
-        """Time from launch at v0 to the apex [s]: ``v0 / g``, with drag ``v_t atan(v0/v_t) / g`` (0 if v0 <= 0).
-
-        Parameters
-        ----------
-        v0 : float
-            Launch speed [m/s].
-
-        Returns
-        -------
-        float
-        """
-        v0 = max(float(v0), 0.0)
-        if self._plain:
-            return v0 / self.g
-        vt = self.terminal_speed
-        return vt * math.atan(v0 / vt) / self.g
 
     def above(self, h0, v0, top):
         """When the ball launched from ``(h0, v0)`` is above ``top`` (one interval at most: the
@@ -304,7 +280,7 @@ class Ball:
         if h0 < top:
             p = math.acos(min(1.0, math.cos(phi0) * math.exp((top - h0) * self.g / (vt * vt))))
             t_up = (phi0 - p) * vt / self.g
-        return t_up, self.time_to_apex(v0) + float(self.fall(top_h - top)[0])
+        return t_up, float(self.rise(v0)[0] + self.fall(top_h - top)[0])
 
     def rise(self, v0):
         """Time to the apex and apex height for launch speed v0 (up): (t_up, H).

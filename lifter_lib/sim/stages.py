@@ -88,9 +88,10 @@ def plate_at(theta0, omega0, u, tau, a, alpha, dims, y_min):
 def _apply_hit(v_plate, v_ball, y_hit, e, mass_ratio, ball, impact):
     """The launch speed (the impact law with the *real* e), the apex that follows and its delay."""
     v_out = impact(v_plate, v_ball, e, mass_ratio)
-    if isinstance(v_out, np.ndarray):  # the batched simulator: drag-free
-        return v_out, ball.apex(y_hit, v_out), np.maximum(v_out, 0.0) / ball.g
-    return v_out, ball.apex(y_hit, v_out), ball.time_to_apex(v_out)
+    t_up, rise = ball.rise(np.maximum(v_out, 0.0))
+    if isinstance(v_out, np.ndarray):  # the batched simulator
+        return v_out, y_hit + rise, t_up
+    return v_out, y_hit + float(rise), float(t_up)
 
 
 def _sense_hit(t_hit, y_hit, mic_rate, jitter, pot):
