@@ -196,14 +196,8 @@ class LiftingSetup:
         float or ndarray
             Hr in force.
         """
-        if isinstance(t, np.ndarray):
-            switches = np.array([t_from for t_from, _ in self.hr[1:]])
-            return np.array([h for _, h in self.hr])[np.searchsorted(switches, t, side="left")]
-        h = self.hr[0][1]
-        for t_from, value in self.hr[1:]:
-            if t > t_from:
-                h = value
-        return h
+        i = np.searchsorted([t_from for t_from, _ in self.hr[1:]], t, side="left")
+        return np.array([h for _, h in self.hr])[i] if isinstance(t, np.ndarray) else self.hr[int(i)][1]
 
 
 @dataclass(frozen=True)
