@@ -389,9 +389,8 @@ class Scenario:
                     f"Scenario.{f} = {getattr(self, f):g} times pi = {self.pi:g} is not a finite angle or speed")
         require_positive("Scenario.T", self.T)
         _n_samples(self.T, require_positive("Scenario.ts", self.ts))  # T first: a tiny T is a bad T, not a bad dh
-        _check_dh(self.T / _check_N(self.N), require_positive("Scenario.ts", self.ts))
-        self.plant()  # validates a, alpha, ts
-        _n_samples(self.T, self.ts)
+        _check_dh(self.T / _check_N(self.N), self.ts)
+        self.plant()  # validates a and alpha
 
     @property
     def x0(self) -> np.ndarray:
