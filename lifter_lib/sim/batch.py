@@ -90,7 +90,9 @@ def _shared_check(setups) -> LiftingSetup:
 
 def simulate_batch(setups: Sequence[LiftingSetup], *, input_delay: int = 0,
                    progress: Callable[[int, int], None] | None = None) -> BatchResult:
-    """Run every setup (Controller 1, no drag) together (Sections 4-5; module docstring).
+    """Run every setup together: :func:`~lifter_lib.sim.simulate`'s steps (Sections 4-5) on arrays
+    over runs, for Controller 1 without air drag (the same collision tables to the root-finding
+    tolerance).
 
     Parameters
     ----------
@@ -104,6 +106,8 @@ def simulate_batch(setups: Sequence[LiftingSetup], *, input_delay: int = 0,
     Returns
     -------
     BatchResult
+        Per run: ``lost``, ``n_hits``, ``lost_time``, the collision table ``collisions(i)`` and
+        ``steady_apex(t_from, t_to)``.
 
     Examples
     --------

@@ -20,15 +20,12 @@ OPEN_LOOP_RELEASE = 0.15
 def preset(name: str, **overrides) -> LiftingSetup:
     """The paper's runs as setups (``overrides`` replace fields, e.g. ``duration=60``).
 
-    fig9  : Controller 1 without feedback (Section 5, first run)
-    fig10 : time feedback only, Kp = 30, Ki = 3
-    fig11 : time and height feedback, Kp, Ki, Kpy, Kiy = 30, 3, 10, 5
-    open-loop : Section 2.2, the crank at a constant speed (19 rad/s), ball dropped from 0.15 m
-
     Parameters
     ----------
     name : {"fig9", "fig10", "fig11", "open-loop"}
-        The run.
+        Section 5's runs: Controller 1 without feedback (fig9), with time feedback Kp, Ki = 30, 3
+        (fig10), with time and height feedback Kp, Ki, Kpy, Kiy = 30, 3, 10, 5 (fig11); or
+        Section 2.2's open control, the crank at 19 rad/s and the ball dropped from 0.15 m.
     **overrides
         :class:`LiftingSetup` fields to replace (validated like the setup's own).
 
