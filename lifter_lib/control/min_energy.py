@@ -1,7 +1,7 @@
 """Minimum-energy control with a fixed terminal state (Section 3.1, Eqs. 3-8).
 
 For y'' = a u (Eq. 2) the least-energy input (Eq. 5) is ``u(t) = -a (C1 t + C2)`` (Eq. 6, with the
-factor ``a`` and the sign of C2 corrected: the paper prints ``+C2``).
+factor ``a`` added and C2 with the sign opposite to the printed one).
 """
 
 from __future__ import annotations
