@@ -1,12 +1,8 @@
 """Controller 1 with an ideal Controller 2: the bounce-to-bounce map (Section 4, Eqs. 10-21).
 
-:func:`bounce_map` is the closed loop from one hit to the next with an *ideal* Controller 2: the
-crank follows the nominal minimum-energy plan (Eqs. 6-8) exactly from its state at the hit to
-Controller 1's targets, then coasts at the target speed. Its fixed point and Jacobian give the
-loop's eigenvalues (:func:`controller1_eigenvalues`) as functions of the gains
-``Kp, Ki, Kpy, Kiy``; :func:`loop_polynomials` gives the decoupled approximation that explains
-them in one line each. Controller 1 itself is :func:`lifter_lib.control.controller1.next_targets`,
-reused unchanged.
+With an ideal Controller 2 the crank follows the minimum-energy plan (Eqs. 6-8) exactly from the
+hit to Controller 1's targets, then coasts. The map's fixed point and Jacobian give the loop's
+eigenvalues; :func:`loop_polynomials` is the decoupled approximation that explains them.
 """
 
 from __future__ import annotations
@@ -17,7 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..ball import Ball, G, impact
-from ..ball.flight import flight, launch_speed
+from ..ball.flight import apex, flight, launch_speed
 from ..ball.hits import next_hit
 from ..control.controller1 import Controller1Params, Controller1State, Measurement, next_targets
 from ..control.min_energy import coefficients, plan_state
@@ -64,24 +60,22 @@ class LoopSetup:
         require_positive("g", self.g)
 
 
-#: The longest flight [s] the bounce map follows (Section 5's bounces last about 0.5 s).
-_MAX_FLIGHT = 30.0
+_MAX_FLIGHT = 30.0  #: the longest flight [s] the map follows (Section 5's last about 0.5 s)
 
-#: names of the components of the bounce map's state (after hit k, before Controller 1 acts)
+#: the components of the bounce map's state (after hit k, before Controller 1 acts)
 STATE_NAMES = ("theta", "omega", "V_bf", "T", "sum_eT", "sum_ey")
 
 
 def bounce_map(x, setup: LoopSetup) -> np.ndarray:
-    """One bounce of the closed loop with an ideal Controller 2 (Eqs. 10-21 + Eqs. 6-8).
+    """One bounce of the closed loop with an ideal Controller 2 (Eqs. 10-21 with Eqs. 6-8).
 
-    Controller 1 (``next_targets``) acts at hit k; the real impact (Eq. 13 with ``e_real``); the
-    crank follows the minimum-energy plan (Eq. 7) to (M_ref, Vm_ref) in T_ref, then coasts; the
-    next hit is the first zero of ball - plate.
+    Controller 1 acts at hit k, the ball leaves by Eq. 13 with ``e_real``, the crank follows the
+    plan to (M_ref, Vm_ref) in T_ref and then coasts; the next hit is the first zero of ball - plate.
 
     Parameters
     ----------
     x : array_like, shape (6,)
-        The state at hit k (:data:`STATE_NAMES`: theta, omega, V_bf, T, sum e_T, sum e_y).
+        The state at hit k (:data:`STATE_NAMES`).
     setup : LoopSetup
         Hr, the real e and Controller 1's parameters.
 
@@ -93,7 +87,7 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
     Raises
     ------
     LifterError
-        A hit Controller 1 cannot handle, or no next hit (the loop has left its working range).
+        The loop has left its working range (no next hit).
 
     Examples
     --------
@@ -108,9 +102,7 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
     th, om, vbf, T, sT, sy = (float(v) for v in x)
     Y = float(lk.displacement(th))
     vpl = float(lk.dheight(th)) * om
-    # a previous hit at height Y_prev, T ago, that makes the interval estimate equal V_bf:
-    # V_bf = (Y - Y_prev + g T^2/2)/T - g T  =>  Y_prev = Y + g T^2/2 - (V_bf + g T) T
-    y_prev = Y + 0.5 * g * T * T - (vbf + g * T) * T
+    y_prev = flight(Y, vbf, -T, g)[0]  # the previous hit: this flight traced back T
     state = Controller1State(k=2, t_last=0.0, y_last=y_prev, sum_eT=sT, sum_ey=sy)
     tg, new = next_targets(state, Measurement(T, Y, vpl, th, om, setup.Hr), p)
     vba = impact(vpl, vbf, setup.e_real)
@@ -134,22 +126,8 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
 
 
 def ideal_crank(theta: float, omega: float, targets, coast_alpha: float = 0.0):
-    """The crank under an ideal Controller 2: the plan (Eqs. 7-8) to the targets, then a coast.
-
-    Parameters
-    ----------
-    theta, omega : float
-        The crank's angle [rad] and speed [rad/s] at the hit.
-    targets : Targets
-        Controller 1's targets (``T_ref``, ``M_ref``, ``Vm_ref``).
-    coast_alpha : float, optional
-        The motor's drag α after the plan's end (0: a free coast).
-
-    Returns
-    -------
-    callable
-        ``crank(tau) -> (angle, speed)``, ``tau`` the time since the hit [s].
-    """
+    """The crank under an ideal Controller 2: the plan (Eqs. 7-8) to the targets, then a coast with
+    pole ``coast_alpha``; returns ``crank(tau) -> (angle, speed)``, tau the time since the hit."""
     Tr, M, Vm = targets.T_ref, float(targets.M_ref), float(targets.Vm_ref)
     C1, C2 = (float(c) for c in coefficients(theta, omega, M, Vm, Tr, 1.0))
 
@@ -161,8 +139,7 @@ def ideal_crank(theta: float, omega: float, targets, coast_alpha: float = 0.0):
 
 
 def _first_hit(gap, Tr: float, t_up: float, t_down: float, step: float = 0.0025) -> float:
-    """The first hit after the ball has left the stroke (or after 0.2 T_ref if it never does),
-    searched in steps with :func:`lifter_lib.ball.hits.next_hit` up to 1.6 T_ref."""
+    """The first hit after the ball has left the stroke (or after 0.2 T_ref), searched in steps up to 1.6 T_ref."""
     t = t_down if math.isfinite(t_down) else 0.2 * Tr
     while t < 1.6 * Tr:
         tc = next_hit(gap, t, t + step, 1e-15)
@@ -216,34 +193,22 @@ def _reduced(setup: LoopSetup):
 
 
 def orbit_guess(setup: LoopSetup) -> np.ndarray:
-    """A starting state for the fixed point of :func:`bounce_map`: the drag-free orbit at Hr.
-
-    Parameters
-    ----------
-    setup : LoopSetup
-        Hr, the real e and Controller 1's parameters.
-
-    Returns
-    -------
-    ndarray, shape (6,)
-        In the order of :data:`STATE_NAMES`.
-
-    Examples
-    --------
-    >>> orbit_guess(LoopSetup()).shape
-    (6,)
-    """
+    """The drag-free period-1 orbit at Hr: a starting state for the fixed point of :func:`bounce_map`."""
     p = setup.c1
     lk = p.linkage
     g = p.g
     v = launch_speed(setup.Hr, p.Ypref, g)
     th = float(lk.theta_from_displacement(p.Ypref))
-    vpl = (1 - setup.e_real) / (1 + setup.e_real) * v  # the period-1 plate speed at Hr
-    return np.array([th, vpl / float(lk.dheight(th)), -v, 2 * v / g, 0.0, 0.0])
+    return np.array([th, _period1_plate_speed(setup.e_real, v) / float(lk.dheight(th)), -v, 2 * v / g, 0.0, 0.0])
+
+
+def _period1_plate_speed(e, v):
+    """The plate speed at the hit that sends a ball arriving at -v back at v (Eq. 13, heavy plate)."""
+    return (1 - e) / (1 + e) * v
 
 
 def _polish(x_start, setup: LoopSetup, keep):
-    """Newton-polish (fsolve) a fixed point of the bounce map from ``x_start``; None if it fails."""
+    """A fixed point of the bounce map polished by fsolve from ``x_start``; None if it fails."""
     def F(z):
         xx = x_start.copy()
         xx[keep] = z
@@ -264,13 +229,13 @@ def _polish(x_start, setup: LoopSetup, keep):
 
 
 def _fixed_point(setup: LoopSetup, start, keep, iterations: int):
-    """Iterate the map (stable loops come close), then polish; if that fails, continue from the
-    loop without feedback, scaling the gains up to their values."""
-    x = start.copy()
+    """Iterate the map, then polish; if that fails, continue from the loop without feedback, scaling
+    the gains up to their values."""
+    x, drop = start.copy(), [i for i in range(6) if i not in keep]
     try:
         for _ in range(iterations):
             xn = bounce_map(x, setup)
-            xn[[i for i in range(6) if i not in keep]] = x[[i for i in range(6) if i not in keep]]
+            xn[drop] = x[drop]
             done = np.max(np.abs(xn - x)) < 1e-13
             x = xn
             if done:
@@ -297,9 +262,7 @@ def _fixed_point(setup: LoopSetup, start, keep, iterations: int):
 def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 1e-6) -> LoopAnalysis:
     """Fixed point of :func:`bounce_map` (Eqs. 10-21; iterate, then Newton-polish) and its eigenvalues.
 
-    A few iterations bring the state close enough for the polish (fsolve); with the slow Section 5
-    loop (|lambda| = 0.98) 30 iterations give the eigenvalues of 400 to 1e-8. Unstable loops are
-    reached by continuation from the loop with its feedback scaled down.
+    Unstable loops are reached by continuation from the loop with its feedback scaled down.
 
     Parameters
     ----------
@@ -343,39 +306,15 @@ def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 
         xm[keep[j]] -= step
         J[:, j] = (bounce_map(xp, setup)[keep] - bounce_map(xm, setup)[keep]) / (2 * step)
     require(bool(np.all(np.isfinite(J))), "bounce map: the Jacobian is not finite at the fixed point")
-    lam = np.linalg.eigvals(J)
-    lam = lam[np.argsort(-np.abs(lam), kind="stable")]
     lk = setup.c1.linkage
     Y = float(lk.displacement(x[0]))
     vba = impact(float(lk.dheight(x[0])) * x[1], x[2], setup.e_real)
-    return LoopAnalysis(x[keep], J, lam, tuple(STATE_NAMES[i] for i in keep), Ball(g=setup.c1.g).apex(Y, vba), Y)
+    return LoopAnalysis(x[keep], J, _by_magnitude(np.linalg.eigvals(J)), tuple(STATE_NAMES[i] for i in keep), float(apex(Y, vba, setup.c1.g)), Y)
 
 
 def controller1_eigenvalues(Kp: float, Ki: float, Kpy: float, Kiy: float, *, gain_units: str = "crank",
                             Hr: float = 0.25, e_nominal: float = 0.65, e_real: float = 0.63) -> np.ndarray:
-    """Eigenvalues of the bounce map (Eqs. 10-21) for the given gains, by decreasing magnitude.
-
-    Parameters
-    ----------
-    Kp, Ki, Kpy, Kiy : float
-        Gains of the time loop (Eq. 20) and of the height loop (Eq. 21).
-    gain_units : {"crank", "plate"}, optional
-        How the corrections are read (:class:`Controller1Params`).
-    Hr : float, optional
-        Desired apex [m].
-    e_nominal, e_real : float, optional
-        Controller 1's restitution and the real one.
-
-    Returns
-    -------
-    ndarray
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> bool(np.max(np.abs(controller1_eigenvalues(30, 3, 10, 5, gain_units="plate"))) > 1)
-    True
-    """
+    """Eigenvalues of the bounce map (Eqs. 10-21) for the gains of Eqs. 20-21, by decreasing magnitude."""
     c1 = Controller1Params(e=e_nominal, Kp=Kp, Ki=Ki, Kpy=Kpy, Kiy=Kiy, gain_units=gain_units)
     return analyse_loop(LoopSetup(Hr=Hr, e_real=e_real, c1=c1)).eigenvalues
 
@@ -383,7 +322,13 @@ def controller1_eigenvalues(Kp: float, Ki: float, Kpy: float, Kiy: float, *, gai
 # ----- the decoupled approximation ---------------------------------------------------------------
 @dataclass(frozen=True)
 class LoopGains:
-    """Per-bounce loop gains of the two feedback loops (decoupled approximation of Eqs. 20-21)."""
+    """Per-bounce gains of the time and height loops (decoupled approximation of Eqs. 20-21).
+
+    Attributes
+    ----------
+    time, height : float
+        The gains of the time loop (Eq. 20) and of the height loop (Eq. 21).
+    """
 
     time: float
     height: float
@@ -412,9 +357,8 @@ def loop_gains(setup: LoopSetup) -> LoopGains:
     th = float(lk.theta_from_displacement(p.Ypref))
     dY = float(lk.dheight(th))
     v = launch_speed(setup.Hr, p.Ypref, g)
-    vL = (1 - setup.e_real) / (1 + setup.e_real) * v
     s = dY if p.gain_units == "crank" else 1.0
-    return LoopGains(2.0 * (1.0 + setup.e_real) / g * s, s * v / (v + vL))
+    return LoopGains(2.0 * (1.0 + setup.e_real) / g * s, s * v / (v + _period1_plate_speed(setup.e_real, v)))
 
 
 def loop_polynomials(setup: LoopSetup) -> tuple[np.ndarray, np.ndarray]:
@@ -452,9 +396,10 @@ def decoupled_eigenvalues(setup: LoopSetup) -> np.ndarray:
         Five eigenvalues (three of the time loop, two of the height loop).
     """
     t, h = loop_polynomials(setup)
-    lam = np.concatenate([np.roots(t), np.roots(h)])
+    return _by_magnitude(np.concatenate([np.roots(t), np.roots(h)]))
+
+
+def _by_magnitude(lam):
+    """The eigenvalues ``lam`` sorted by decreasing magnitude (ties keep their order)."""
     return lam[np.argsort(-np.abs(lam), kind="stable")]
 
-
-__all__ = ["LoopSetup", "bounce_map", "ideal_crank", "orbit_guess", "LoopAnalysis", "analyse_loop", "controller1_eigenvalues", "loop_gains",
-           "loop_polynomials", "decoupled_eigenvalues"]

@@ -1,9 +1,4 @@
-"""The bounce map's eigenvalues fitted to a simulated run (Section 5's loop, beyond the paper).
-
-The simulator is excited by small steps of Hr; the state at each hit is fitted by a linear map
-x(k+1) = A x(k) + B Hr(k) + c, and the eigenvalues of A are compared with those of
-:func:`lifter_lib.stability.bounce_map.analyse_loop`.
-"""
+"""The bounce map's eigenvalues against those of a linear map fitted to a simulated run (Section 5)."""
 
 from __future__ import annotations
 
@@ -14,14 +9,12 @@ import numpy as np
 from ..ball.flight import desired_interval
 from ..control.controller1 import Controller1Params
 from ..errors import require, require_finite, require_int, require_positive
-from .bounce_map import LoopSetup, _reduced, analyse_loop
+from .bounce_map import LoopSetup, _by_magnitude, _reduced, analyse_loop
 
 
 def _states_from_hits(hit_time, hit_height, plate_speed, ball_speed_before, Hr, c1) -> np.ndarray:
-    """The bounce map's state (:data:`~lifter_lib.stability.bounce_map.STATE_NAMES`) at each hit
-    of a collision table but the first: theta from the hit height (rising branch of Eq. 1), omega
-    = plate speed / (dY/dtheta), V_bf, the interval T, and the sums of e_T = T_des - T (Eq. 16)
-    and e_y = Y_pref - Y_p (Eq. 18) over the hits before, as Controller 1 forms them."""
+    """The bounce map's state (STATE_NAMES) at each hit of a collision table but the first, with
+    the sums of e_T (Eq. 16) and e_y (Eq. 18) over the hits before, as Controller 1 forms them."""
     lk, g = c1.linkage, c1.g
     t, Y = np.asarray(hit_time, float), np.asarray(hit_height, float)
     th = np.asarray(lk.theta_from_displacement(np.clip(Y, 0.0, lk.stroke)))
@@ -37,8 +30,7 @@ def _states_from_hits(hit_time, hit_height, plate_speed, ball_speed_before, Hr, 
 
 def _fit_linear_map(X, U=None, keep=None):
     """Least-squares fit of x(k+1) = A x(k) + B u(k) + c over the rows of ``X`` (columns ``keep``,
-    scaled to unit spread so the fit does not depend on units); returns A and its eigenvalues,
-    sorted by decreasing magnitude."""
+    scaled to unit spread); returns A and its eigenvalues by decreasing magnitude."""
     X = np.asarray(X, float) if keep is None else np.asarray(X, float)[:, list(keep)]
     n, d = X.shape
     cols = [X[:-1]] + ([] if U is None else [np.asarray(U, float).reshape(n, -1)[:-1]]) + [np.ones((n - 1, 1))]
@@ -50,26 +42,13 @@ def _fit_linear_map(X, U=None, keep=None):
     Rs[:, :d] /= sc
     coef, *_ = np.linalg.lstsq(Rs, X[1:] / sc, rcond=None)
     A = coef[:d].T  # scaled coordinates: similar to the physical A
-    lam = np.linalg.eigvals(A)
-    return (A * sc[:, None]) / sc[None, :], lam[np.argsort(-np.abs(lam), kind="stable")]
+    return (A * sc[:, None]) / sc[None, :], _by_magnitude(np.linalg.eigvals(A))
 
 
 @dataclass(frozen=True)
 class MapCheck:
-    """Eigenvalues of the bounce map against those fitted to a simulated run.
-
-    Attributes
-    ----------
-    predicted, fitted : np.ndarray
-        The bounce map's eigenvalues (:func:`~lifter_lib.stability.bounce_map.analyse_loop`) and
-        those of the map fitted to the simulator, sorted by decreasing magnitude.
-    dominant : np.ndarray
-        Mask of the predicted eigenvalues with ``|lambda| >= min_modulus``.
-    max_error, max_error_all : float
-        Largest ``| |fitted| - |predicted| |`` over the dominant ones, and over all.
-    n_bounces : int
-        Bounces fitted.
-    """
+    """The bounce map's eigenvalues (``predicted``) against the fitted ones, by decreasing magnitude;
+    ``max_error`` is the largest gap in magnitude over the ``dominant`` ones, ``max_error_all`` over all."""
 
     predicted: np.ndarray
     fitted: np.ndarray
@@ -135,5 +114,3 @@ def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, ampli
     return MapCheck(pred, fitted, dom, float(np.max(d[dom])) if dom.any() else 0.0, float(np.max(d)),
                     int(X.shape[0] - skip))
 
-
-__all__ = ["MapCheck", "map_vs_simulator"]

@@ -1,10 +1,8 @@
 """Why a crank at constant speed keeps the ball bouncing (Section 2.2; Eqs. 1 and 13).
 
 A period-1 orbit (one hit per ``n`` plate periods, ``v = g T / 2``) needs the plate speed
-``V_L = (1 - e)/(1 + e) g T / 2`` at the hit (Eq. 13, heavy plate). The impact map's Jacobian
-(:func:`impact_jacobian`) makes it stable exactly when the plate decelerates at the hit, but not
-faster than ``2 g (1 + e^2)/(1 + e)^2`` (Schaal and Atkeson 1993): Holmes's window for a sinusoid,
-:func:`crank_window` for the slider-crank. :func:`open_loop_apexes` draws the bifurcation diagram.
+``V_L = (1 - e)/(1 + e) g T / 2`` at the hit (Eq. 13, heavy plate). It is stable when the plate
+decelerates at the hit, but not faster than ``2 g (1 + e^2)/(1 + e)^2`` (Schaal and Atkeson 1993).
 """
 
 from __future__ import annotations
@@ -15,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ball import Ball, G, impact
+from ..ball.flight import apex as flight_apex
 from ..ball.flight import flight
 from ..ball.hits import next_hits
 from ..errors import LifterError, require, require_finite, require_int, require_positive
@@ -22,12 +21,14 @@ from ..machine.linkage import TWO_PI, Linkage, plate_state
 
 
 def _check_e(e) -> float:
+    """``e`` if it is a restitution in (0, 1), else a LifterError."""
     e = require_finite("restitution e", e)
     require(0.0 < e < 1.0, f"restitution e must be in (0, 1) for a period-1 orbit, got {e}")
     return e
 
 
 def _linkage(linkage) -> Linkage:
+    """``linkage``, or the paper's when None."""
     require(linkage is None or isinstance(linkage, Linkage), "linkage must be a lifter_lib.machine.linkage.Linkage")
     return Linkage() if linkage is None else linkage
 
@@ -36,7 +37,7 @@ def _linkage(linkage) -> Linkage:
 def schaal_atkeson_bounds(e: float, g: float = G) -> tuple[float, float]:
     """Plate accelerations at the hit [m/s^2] between which period-1 bouncing is stable.
 
-    ``(-2 g (1 + e^2) / (1 + e)^2, 0)`` (Schaal and Atkeson 1993; from Eq. 13, module docstring).
+    ``(-2 g (1 + e^2) / (1 + e)^2, 0)`` (Schaal and Atkeson 1993; from Eq. 13).
 
     Parameters
     ----------
@@ -60,31 +61,8 @@ def schaal_atkeson_bounds(e: float, g: float = G) -> tuple[float, float]:
 
 
 def impact_jacobian(e: float, plate_accel, g: float = G) -> np.ndarray:
-    """Jacobian of the impact map (hit time, outgoing speed) about a period-1 orbit (Eq. 13).
-
-    ``[[1, (1+e)/g], [(1+e) A, e^2 + (1+e)^2 A/g]]`` for the plate acceleration ``A`` at the hit;
-    broadcasts over ``plate_accel``: shape (..., 2, 2).
-
-    Parameters
-    ----------
-    e : float
-        Restitution, in (0, 1).
-    plate_accel : float or array_like
-        The plate's acceleration at the hit [m/s^2].
-    g : float, optional
-        Gravity [m/s^2].
-
-    Returns
-    -------
-    ndarray, shape (..., 2, 2)
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> round(float(np.linalg.det(impact_jacobian(0.63, -5.0))), 4)
-    0.3969
-    """
-    e, g = _check_e(e), require_positive("gravity g", g)
+    """Jacobian of the impact map (hit time, outgoing speed) about a period-1 orbit (Eq. 13), for the
+    plate acceleration ``plate_accel`` at the hit (broadcast: shape (..., 2, 2))."""
     A = np.asarray(plate_accel, dtype=float)
     c = (1.0 + e) / g
     J = np.empty(A.shape + (2, 2))
@@ -115,22 +93,7 @@ def holmes_window(e: float) -> tuple[float, float]:
 
 
 def sinusoid_window_speed(e: float, amplitude: float, g: float = G) -> tuple[float, float]:
-    """Holmes's window as plate frequencies [rad/s] for a sinusoid of ``amplitude`` [m].
-
-    Parameters
-    ----------
-    e : float
-        Restitution, in (0, 1).
-    amplitude : float
-        The sinusoid's amplitude A_s [m].
-    g : float, optional
-        Gravity [m/s^2].
-
-    Returns
-    -------
-    lo, hi : float
-        The frequencies [rad/s] between which period-1 bouncing is stable.
-    """
+    """Holmes's window as plate frequencies [rad/s] for a sinusoid of ``amplitude`` [m]."""
     amplitude = require_positive("amplitude", amplitude)
     g = require_positive("gravity g", g)
     lo, hi = holmes_window(e)
@@ -155,41 +118,14 @@ class Period1Orbit:
 
 
 def _K(e: float, n: int, g: float) -> float:
-    """(1-e)/(1+e) g pi n: the period-1 condition reads Y'(theta) w^2 = K."""
+    """(1-e)/(1+e) g pi n: the period-1 condition reads Y'(theta) w^2 = K (Eq. 13)."""
     return (1.0 - e) / (1.0 + e) * g * math.pi * n
 
 
 def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | None = None,
                   g: float = G) -> list[Period1Orbit]:
-    """The period-1 orbits at crank speed ``omega`` (0, 1 or 2 of them; Eqs. 1 and 13).
-
-    They are the rising-branch angles where ``Y'(theta) omega^2 = (1-e)/(1+e) g pi n``: one before
-    the fastest point (plate accelerating: unstable) and one after it (decelerating: stable if not
-    decelerating too hard). Default e = 0.63, Section 5's real restitution.
-
-    Parameters
-    ----------
-    omega : float
-        Crank speed [rad/s], > 0.
-    e : float
-        Restitution, in (0, 1).
-    n : int, optional
-        Crank revolutions per bounce (>= 1).
-    linkage : Linkage, optional
-        The slider-crank (default: the paper's).
-    g : float, optional
-        Gravity [m/s^2].
-
-    Returns
-    -------
-    list of Period1Orbit
-        The accelerating one first.
-
-    Examples
-    --------
-    >>> [o.stable for o in crank_period1(19.0)]
-    [False, True]
-    """
+    """The period-1 orbits at crank speed ``omega`` (0, 1 or 2; Eqs. 1 and 13), the accelerating
+    (unstable) one first: the rising-branch angles where ``Y'(theta) omega^2 = K``."""
     lk = _linkage(linkage)
     e, g = _check_e(e), require_positive("gravity g", g)
     omega = require_positive("crank speed omega", omega)
@@ -213,7 +149,7 @@ def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | 
         v = g * T / 2.0
         Y = float(lk.displacement(th))
         out.append(Period1Orbit(omega, int(n), float(th), Y, float(lk.dheight(th)) * omega, A, v,
-                                Ball(g=g).apex(Y, v), lam, bool(np.max(np.abs(lam)) < 1.0)))
+                                float(flight_apex(Y, v, g)), lam, bool(np.max(np.abs(lam)) < 1.0)))
     return out
 
 
@@ -319,7 +255,7 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
     """
     lk, e, g, rest_speed, w, rh, th0 = _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g,
                                                    grid, rest_speed)
-    m, ball = w.size, Ball(g=g)
+    m = w.size
     tb, hb, vb = np.zeros(m), rh.copy(), np.zeros(m)  # the current flight of each run
     alive = np.ones(m, dtype=bool)
     apex = np.full((m, keep), np.nan)
@@ -345,14 +281,14 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
         tb[idx], hb[idx], vb[idx] = tc, Yc, vout
         if k >= transient:
             good = idx[~stuck]
-            apex[good, k - transient] = ball.apex(Yc[~stuck], vout[~stuck])
+            apex[good, k - transient] = flight_apex(Yc[~stuck], vout[~stuck], g)
             times[good, k - transient] = tc[~stuck]
     apex[~alive] = np.nan
     return OpenLoopScan(w, apex, times, detect_period(apex), float(e), int(transient))
 
 
 def _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g, grid, rest_speed):
-    """:func:`open_loop_apexes`'s arguments, checked: (linkage, e, g, rest_speed, omegas, heights, angles)."""
+    """:func:`open_loop_apexes`'s arguments, checked and broadcast."""
     lk = _linkage(linkage)
     e = require_finite("e", e)
     require(0.0 <= e <= 1.0, f"restitution e must be in [0, 1], got {e}")
@@ -377,9 +313,7 @@ def _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g,
 
 def _next_open_loop_hit(gap, idx, tb, h, v, S, g, grid):
     """Each run's next hit time (NaN if none): in the stroke just after the launch, else after the
-    ball has come back into it. Each window is sampled at ``grid`` pieces at once; the pieces where
-    the gap ends below zero or its slope turns from negative to positive are handed, first one
-    first, to the shared hit finder."""
+    ball has come back into it. Candidate pieces of each window go, first one first, to the hit finder."""
     t_up, t_in = Ball(g=g).above(h, v, S)  # the ball is above the stroke in between
     t_up = np.where(np.isinf(t_up), 0.0, t_up)  # never above: search from its return, i.e. now
     t_in = np.where(np.isinf(t_in), 0.0, t_in)
@@ -409,20 +343,7 @@ def _next_open_loop_hit(gap, idx, tb, h, v, S, g, grid):
 
 
 def detect_period(apex: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
-    """Smallest p in (1, 2, 4, 8) with apex[i + p] = apex[i] (to ``rtol``) along each row.
-
-    Parameters
-    ----------
-    apex : array_like, shape (runs, bounces)
-        Apex sequences (NaN where a run was lost), e.g. :attr:`OpenLoopScan.apex`.
-    rtol : float, optional
-        Relative tolerance.
-
-    Returns
-    -------
-    ndarray of int
-        One period per run: 0 = no such p (chaos or longer), -1 = lost.
-    """
+    """Smallest p in (1, 2, 4, 8) with apex[i + p] = apex[i] (to ``rtol``) along each row; 0 = none, -1 = lost."""
     a = np.atleast_2d(np.asarray(apex, dtype=float))
     out = np.zeros(a.shape[0], dtype=int)
     lost = np.any(~np.isfinite(a), axis=1)
@@ -437,19 +358,7 @@ def detect_period(apex: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
 
 
 def period1_interval(omega, period) -> tuple[float, float]:
-    """The longest run of consecutive grid speeds with period 1: (first, last) [rad/s].
-
-    Parameters
-    ----------
-    omega : array_like
-        The grid of crank speeds [rad/s].
-    period : array_like of int
-        The detected period at each (:func:`detect_period`).
-
-    Returns
-    -------
-    first, last : float
-    """
+    """The longest run of consecutive grid speeds with period 1: (first, last) [rad/s]."""
     w, p = np.asarray(omega, dtype=float), np.asarray(period)
     best, cur, start = (0, None), 0, None
     for i, pi in enumerate(p):
@@ -469,40 +378,20 @@ def period1_interval(omega, period) -> tuple[float, float]:
 
 def orbit_release(omega: float, e: float = 0.63, *, perturb: float = 0.02, linkage: Linkage | None = None,
                   g: float = G) -> tuple[float, float]:
-    """A release (height [m], initial crank angle [rad]) that drops the ball onto the period-1 orbit.
-
-    Parameters
-    ----------
-    omega : float
-        Crank speed [rad/s].
-    e : float
-        Restitution, in (0, 1).
-    perturb : float, optional
-        Relative excess of the drop height over the orbit's apex (> -1).
-    linkage : Linkage, optional
-        The slider-crank.
-    g : float, optional
-        Gravity [m/s^2].
-
-    Returns
-    -------
-    height, theta0 : float
-    """
+    """A release (height [m], initial crank angle [rad]) that drops the ball onto the period-1 orbit,
+    from ``1 + perturb`` times the orbit's apex height above the hit."""
     lk = _linkage(linkage)
     perturb = require_finite("perturb", perturb)
     require(perturb > -1.0, f"perturb must be > -1, got {perturb}")
-    orbits = [o for o in crank_period1(omega, e, 1, lk, g)]
+    orbits = crank_period1(omega, e, 1, lk, g)
     if orbits:
         o = orbits[-1]  # the one past the fastest point
-        th, Y, apex = o.theta, o.hit_height, o.apex
+        th, Y, top = o.theta, o.hit_height, o.apex
     else:
         th = lk.theta_fastest
         Y = float(lk.displacement(th))
-        apex = Ball(g=g).apex(Y, g * math.pi / omega)
-    h = Y + (apex - Y) * (1.0 + perturb)
+        top = float(flight_apex(Y, g * math.pi / omega, g))
+    h = Y + (top - Y) * (1.0 + perturb)
     t_fall = math.sqrt(2 * (h - Y) / g)
     return h, th - omega * t_fall
 
-
-__all__ = ["schaal_atkeson_bounds", "impact_jacobian", "holmes_window", "sinusoid_window_speed", "crank_period1",
-           "crank_window", "OpenLoopScan", "open_loop_apexes", "detect_period", "period1_interval", "orbit_release"]
