@@ -353,10 +353,9 @@ def test_cli_refuses_to_write_into_or_around_the_solutions(src, where, capsys):
 
 
 def test_cli_refuses_the_repository_notebooks_folder(src, capsys):
-    from lifter_lib.course.student import repo_notebooks_dir
+    from lifter_lib.course.chapters import NOTEBOOKS_DIR as nbdir
 
-    nbdir = repo_notebooks_dir()
-    if nbdir is None:
+    if not nbdir.is_dir():
         pytest.skip("lifter_lib is not running from a checkout with a notebooks/ folder")
     before = sorted(p.name for p in nbdir.iterdir())
     assert main(["student-version", str(src), str(nbdir / "student"), "--force"]) == 2

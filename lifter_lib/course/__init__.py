@@ -1,9 +1,12 @@
-"""The course itself: the chapter list and navigation, the exercise checks, student versions and the
-"under test" flag."""
+"""The course: the chapter list and its navigation lines, the data folder and the "under test" flag.
+
+The exercise checks are :mod:`lifter_lib.course.checks`; the capstone reads the student's own parts
+with ``lifter_lib.course.parts.load()``.
+"""
 
 import os
 
-from .chapters import CHAPTERS, is_navigation_line, navigation, update_navigation
+from .chapters import CHAPTERS, DATA_DIR, navigation, update_navigation
 
 
 def under_test() -> bool:
@@ -17,4 +20,4 @@ def under_test() -> bool:
     return os.environ.get("LIFTER_UNDER_TEST") == "1"
 
 
-__all__ = ["CHAPTERS", "is_navigation_line", "navigation", "under_test", "update_navigation"]
+__all__ = ["CHAPTERS", "DATA_DIR", "navigation", "under_test", "update_navigation"]

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from ..errors import LifterError
 from .chapters import NOTEBOOKS_DIR
-from .student import DISCUSSION_TAG, SOLUTION_TAG, student_notebook
+from .student import DISCUSSION_TAG, SOLUTION_TAG, student_notebook, tags
 
 VIEW = "application/vnd.jupyter.widget-view+json"
 #: a style sheet or script that an output's HTML loads from another host
@@ -32,22 +32,12 @@ CACHE = Path(os.environ.get("LIFTER_BOOK_CACHE", Path.home() / ".cache" / "lifte
 
 
 def jupyter_anchor(title: str) -> str:
-    """JupyterLab's anchor of a heading (myst's ``heading_slug_func`` here).
-
-    Parameters
-    ----------
-    title : str
-        The heading's text.
-
-    Returns
-    -------
-    str
-        The text with spaces replaced by ``-``.
-    """
+    """JupyterLab's anchor of a heading: its text with spaces replaced by ``-`` (myst's slug function)."""
     return title.strip().replace(" ", "-")
 
 
 def _execute(nb, workdir: Path, name: str):
+    """A copy of ``nb`` run with its solutions in ``workdir`` under the test flag."""
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
 
@@ -62,21 +52,8 @@ def _execute(nb, workdir: Path, name: str):
 
 
 def book_notebook(executed, source, name: str, binder: str | None = None):
-    """The page of one chapter: its executed run without solutions, discussions or widget views.
-
-    Parameters
-    ----------
-    executed, source : nbformat.NotebookNode
-        The executed solution notebook, and the notebook as committed (for the stubs).
-    name : str
-        The notebook's file name.
-    binder : str, optional
-        ``OWNER/REPO`` on GitHub, for the Binder links.
-
-    Returns
-    -------
-    nbformat.NotebookNode
-    """
+    """The page of one chapter: the ``executed`` run with the stubs of ``source`` instead of its
+    solutions, without discussions, and a note where a widget view was."""
     import nbformat
 
     stubs = {c.id: c.source for c in student_notebook(source, name)[0].cells}
@@ -90,14 +67,14 @@ def book_notebook(executed, source, name: str, binder: str | None = None):
              False: f"*This widget needs a running kernel: it is {live}.*"}
     cells = []
     for cell in executed.cells:
-        tags = cell.get("metadata", {}).get("tags", [])
-        if DISCUSSION_TAG in tags:
+        cell_tags = tags(cell)
+        if DISCUSSION_TAG in cell_tags:
             continue
         cell = copy.deepcopy(cell)
         cells.append(cell)
         if cell.cell_type != "code":
             continue
-        if SOLUTION_TAG in tags:
+        if SOLUTION_TAG in cell_tags:
             cell.source, cell.outputs = stubs[cell.id], []
         views = [o for o in cell.outputs if VIEW in o.get("data", {})]
         cell.outputs = [o for o in cell.outputs if o not in views]
@@ -136,6 +113,7 @@ def _mathjax(dest: Path) -> None:
 
 
 def _config(binder: str | None) -> dict:
+    """Jupyter Book's ``_config.yml``, as a dict."""
     cfg = {"title": "lifter: lifting a ping-pong ball", "author": "The lifter course authors",
            "only_build_toc_files": True, "execute": {"execute_notebooks": "off"},
            "parse": {"myst_enable_extensions": ["dollarmath", "amsmath", "colon_fence", "html_image"]},
@@ -150,24 +128,9 @@ def _config(binder: str | None) -> dict:
 
 
 def build_book(out, force: bool = False, binder: str | None = None, src: Path = NOTEBOOKS_DIR) -> Path:
-    """Execute the chapters and build the site into the folder ``out``.
-
-    Parameters
-    ----------
-    out : str or os.PathLike
-        The folder; it must not exist, or be empty, or (with ``force``) hold an earlier build.
-    force : bool
-        Replace an earlier build (a folder with Sphinx's ``.buildinfo``).
-    binder : str, optional
-        ``OWNER/REPO`` on GitHub: the Binder links and the repository button.
-    src : pathlib.Path
-        The folder of solution notebooks.
-
-    Returns
-    -------
-    pathlib.Path
-        ``out/index.html``.
-    """
+    """Execute the chapters of ``src`` and build the site into the folder ``out`` (empty, or with
+    ``force`` an earlier build); ``binder`` is ``OWNER/REPO`` for the Binder links. Returns
+    ``out/index.html``."""
     import nbformat
 
     out = Path(out)
@@ -204,5 +167,3 @@ def build_book(out, force: bool = False, binder: str | None = None, src: Path = 
         shutil.copytree(html, out)
     return out / "index.html"
 
-
-__all__ = ["build_book", "book_notebook", "jupyter_anchor", "MATHJAX"]

@@ -1,18 +1,14 @@
-"""The course's table of contents and its navigation lines.
-
-The chapter order lives here once. Each notebook ends with the line that
-:func:`navigation` generates for it, and a test checks that they agree.
-"""
+"""The course's table of contents and its navigation lines (each chapter ends with its own)."""
 
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 from ..errors import LifterError
 
-#: The checkout the library runs from (``lifter_lib`` is installed in editable mode), and its
-#: ``data/`` and ``notebooks/`` folders; they do not exist in a plain wheel install.
+#: The checkout the library runs from (an editable install) and its ``data/`` and ``notebooks/``.
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DATA_DIR = REPO_ROOT / "data"
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
@@ -71,19 +67,22 @@ def navigation(notebook: str) -> str:
     return f"{prev} | [Contents]({CHAPTERS[0][0]}) | {nxt}"
 
 
-def is_navigation_line(text: str) -> bool:
-    """True for a markdown cell that holds a navigation line (as :func:`navigation` writes it).
-
-    Parameters
-    ----------
-    text : str
-        The cell's source.
-
-    Returns
-    -------
-    bool
-    """
+def _is_navigation_line(text: str) -> bool:
+    """True for a markdown cell's source that holds a navigation line."""
     return "[Contents](" in text and text.count("|") == 2 and "\n" not in text.strip()
+
+
+def read_notebook(path):
+    """The notebook at ``path`` (nbformat 4), or a one-line LifterError saying why it cannot be read."""
+    import nbformat
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return nbformat.read(path, as_version=4)
+    except Exception as exc:  # nbformat raises several types for a broken file
+        msg = str(exc).strip().splitlines()
+        raise LifterError(f"{Path(path).name} is not a readable notebook: {msg[0] if msg else type(exc).__name__}") from None
 
 
 def update_navigation(folder) -> list[str]:
@@ -108,13 +107,10 @@ def update_navigation(folder) -> list[str]:
         path = Path(folder) / name
         if not path.exists():
             continue
-        try:
-            nb = nbformat.read(path, as_version=4)
-        except Exception as exc:  # nbformat raises several types for a broken file
-            raise LifterError(f"{name} is not a readable notebook: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+        nb = read_notebook(path)
         line = navigation(name)
         last = nb.cells[-1] if nb.cells else None
-        if last is not None and last.cell_type == "markdown" and is_navigation_line(last.source):
+        if last is not None and last.cell_type == "markdown" and _is_navigation_line(last.source):
             if last.source == line:
                 continue
             last.source = line
@@ -126,5 +122,3 @@ def update_navigation(folder) -> list[str]:
         changed.append(name)
     return changed
 
-
-__all__ = ["DATA_DIR", "CHAPTERS", "navigation", "is_navigation_line", "update_navigation"]

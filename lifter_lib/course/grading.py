@@ -15,7 +15,7 @@ import copy
 import re
 
 from ..errors import LifterError
-from .student import BEGIN, DISCUSSION_TAG, END, SOLUTION_TAG, student_notebook
+from .student import BEGIN, DISCUSSION_TAG, END, SOLUTION_TAG, clear_run, student_notebook, tags
 
 TEST_POINTS = 1
 DISCUSSION_POINTS = 2
@@ -23,6 +23,7 @@ _CHECK = re.compile(r"checks\.(\w+)\s*\(")
 
 
 def _meta(grade_id: str, *, solution=False, grade=False, locked=False, points=None) -> dict:
+    """The cell's nbgrader metadata."""
     meta = {"schema_version": 3, "grade_id": grade_id, "solution": solution, "grade": grade,
             "locked": locked, "task": False}
     if points is not None:
@@ -66,38 +67,16 @@ def _id_maker():
     return unique
 
 
-def _cleaned(cell):
-    """The cell without outputs and run metadata (changed in place)."""
-    if cell.cell_type == "code":
-        cell.outputs, cell.execution_count = [], None
-    for key in ("execution", "collapsed", "scrolled", "ExecuteTime"):
-        cell.metadata.pop(key, None)
-    return cell
-
-
 def nbgrader_notebook(nb, name: str = "notebook"):
-    """The nbgrader source version of the solution notebook ``nb`` (see the module docstring).
-
-    Parameters
-    ----------
-    nb : nbformat.NotebookNode
-        A solution notebook (not modified).
-    name : str
-        Used in error messages.
-
-    Returns
-    -------
-    (nbformat.NotebookNode, int)
-        The source notebook and the number of solution regions.
-    """
+    """``(nbgrader source notebook, solution regions)`` of the solution notebook ``nb`` (not modified)."""
     import nbformat
 
     _, regions = student_notebook(nb, name)  # the same refusals as student-version (markers, exercises)
     unique = _id_maker()
     cells, model = [], None  # model: the discussions of the answer cell being filled
     for i, cell in enumerate(copy.deepcopy(nb).cells):
-        tags = cell.get("metadata", {}).get("tags", [])
-        if DISCUSSION_TAG in tags:
+        cell_tags = tags(cell)
+        if DISCUSSION_TAG in cell_tags:
             if model is None:
                 model, answer = [], nbformat.v4.new_markdown_cell()
                 answer.id = cell.id
@@ -108,8 +87,8 @@ def nbgrader_notebook(nb, name: str = "notebook"):
             answer.source = "\n".join(["**Your answer.**", "", BEGIN, "\n\n".join(model), END])
             continue
         model = None
-        cells.append(_cleaned(cell))
-        if SOLUTION_TAG not in tags:
+        cells.append(clear_run(cell))
+        if SOLUTION_TAG not in cell_tags:
             continue
         if cell.cell_type != "code":  # nbgrader grades a markdown answer by hand
             cell.metadata["nbgrader"] = _meta(unique(f"answer-{cell.id}"), solution=True, grade=True,
@@ -128,5 +107,3 @@ def nbgrader_notebook(nb, name: str = "notebook"):
     nb.metadata.pop("widgets", None)
     return nb, regions
 
-
-__all__ = ["nbgrader_notebook", "TEST_POINTS", "DISCUSSION_POINTS"]

@@ -1,10 +1,9 @@
 """The student's parts, read from the chapters they saved (the capstone, Chapter 9).
 
-:func:`load` executes the top-level ``def`` statements of a chapter's solution cells in a fresh
-namespace (``np``, ``math``, the earlier chapters' parts, the chapter's own imports without the
-library's answers). A part not written yet, missing, or using a name defined elsewhere in the
-chapter gives one line naming the chapter, exercise, function and name (:class:`PartNotReady`).
-:data:`PARTS` lists the parts the capstone uses.
+:func:`load` runs the top-level ``def`` statements of each chapter's solution cells in a fresh
+namespace (``np``, ``math``, the earlier chapters' parts, the chapter's imports without the
+library's answers). A part that is not written yet, or that uses a name defined elsewhere in the
+chapter, gives one line naming the chapter, exercise, function and name (:class:`PartNotReady`).
 """
 
 from __future__ import annotations
@@ -19,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import LifterError
+from .chapters import read_notebook
 from .checks._student import NotSolvedYet
 
 #: (chapter file, the functions the capstone takes from it), in reading order.
@@ -42,22 +43,11 @@ KEYWORDS = {"controller1": "my_controller1", "controller2": "rh_controller", "fl
             "impact": "my_impact", "next_hit": "my_next_hit"}
 
 _EXERCISE = re.compile(r"\*\*Exercise\s+(\d+\.\d+)")
+_MODULE = "lifter_student_parts"
 
 
 class PartNotReady(NotSolvedYet):
-    """A part the capstone needs is not ready in the student's chapter (one course line).
-
-    Parameters
-    ----------
-    chapter : str
-        The chapter's file name.
-    exercise : str
-        Its exercise (``"5.1"``), or ``""`` when the chapter does not say.
-    what : str
-        The function.
-    why : str
-        What is missing.
-    """
+    """A part the capstone needs is not ready in ``chapter`` (its ``exercise``): ``what`` and ``why``."""
 
     def __init__(self, chapter: str, exercise: str, what: str, why: str):
         self.chapter, self.exercise, self.what, self.why = chapter, exercise, what, why
@@ -68,89 +58,46 @@ class PartNotReady(NotSolvedYet):
 
 @dataclass
 class Chapter:
-    """One chapter's solution namespace, as loaded from its notebook file.
-
-    Attributes
-    ----------
-    name : str
-        The file name.
-    namespace : dict
-        Everything its solution cells define, with the imports they run on.
-    exercises : dict
-        Function name -> the exercise that asks for it (``"5.1"``).
-    problems : dict
-        Function name -> why it cannot run yet (a stub, a missing name).
-    """
+    """One chapter's solution namespace: its ``exercises`` and ``problems`` by function name, and the
+    chapter functions each function's body reads (``uses``)."""
 
     name: str
     namespace: dict
     exercises: dict = field(default_factory=dict)
     problems: dict = field(default_factory=dict)
+    uses: dict = field(default_factory=dict)
 
     def part(self, what: str):
-        """The student's function ``what``, or :class:`PartNotReady` saying why not.
-
-        Parameters
-        ----------
-        what : str
-            The function's name.
-
-        Returns
-        -------
-        callable
-        """
+        """The student's function ``what``, or :class:`PartNotReady` saying why not (its own problem,
+        or that of a chapter function it reaches)."""
         fn = self.namespace.get(what)
         if not callable(fn):
             raise PartNotReady(self.name, self.exercises.get(what, ""), what, "the chapter has no function "
                                f"`{what}` in its exercises (an older copy of the chapter?)")
-        for name in _calls(what, self.namespace, self.problems):
+        seen, todo = [], [what]
+        while todo:
+            name = todo.pop(0)
+            if name in seen:
+                continue
+            seen.append(name)
             if name in self.problems:
                 raise PartNotReady(self.name, self.exercises.get(name, self.exercises.get(what, "")), what,
                                    self.problems[name] if name == what else f"it calls `{name}`, which "
                                    f"{self.problems[name]}")
+            todo += [n for n in self.uses.get(name, ()) if n in self.namespace or n in self.problems]
         return fn
 
 
-def _calls(what: str, ns: dict, problems: dict) -> list[str]:
-    """``what`` and the chapter's functions it reaches through its global names, in order."""
-    seen, todo = [], [what]
+def _global_names(node: ast.FunctionDef) -> list[str]:
+    """The global names the function's body reads (its nested functions' included)."""
+    table = symtable.symtable(ast.unparse(node), "<part>", "exec").get_children()[0]
+    found, todo = [], [table]
     while todo:
-        name = todo.pop(0)
-        if name in seen:
-            continue
-        seen.append(name)
-        fn = ns.get(name)
-        code = getattr(fn, "__code__", None)
-        if code is not None and getattr(fn, "__module__", None) == _MODULE:
-            todo.extend(n for n in _global_names(code) if n in ns or n in problems)
-    return seen
-
-
-def _global_names(code) -> set[str]:
-    names = set(code.co_names)
-    for c in code.co_consts:
-        if hasattr(c, "co_names"):
-            names |= _global_names(c)
-    return names
-
-
-_MODULE = "lifter_student_parts"
-
-
-def _magic_free(source: str) -> str:
-    """The cell's code with IPython's ``%magic`` and ``!shell`` lines blanked (kept for line numbers)."""
-    return "\n".join("" if ln.lstrip().startswith(("%", "!")) else ln for ln in source.splitlines())
-
-
-def _parse(source: str):
-    try:
-        return ast.parse(_magic_free(source))
-    except SyntaxError:
-        return None
-
-
-def _is_solution(cell) -> bool:
-    return "solution" in cell.get("metadata", {}).get("tags", []) or "checks.ex" in cell.source
+        t = todo.pop()
+        todo.extend(t.get_children())
+        found += [s.get_name() for s in t.get_symbols()
+                  if s.is_global() and s.is_referenced() and s.get_name() not in found]
+    return found
 
 
 def _is_stub(node: ast.FunctionDef) -> bool:
@@ -163,53 +110,21 @@ def _is_stub(node: ast.FunctionDef) -> bool:
     return False
 
 
-def _missing_globals(node: ast.FunctionDef, ns: dict) -> list[str]:
-    """Global names the function's body uses that neither the namespace nor Python defines."""
-    table = symtable.symtable(ast.unparse(node), "<part>", "exec").get_children()[0]
-    found, todo = [], [table]
-    while todo:
-        t = todo.pop()
-        todo.extend(t.get_children())
-        for sym in t.get_symbols():
-            name = sym.get_name()
-            if sym.is_global() and sym.is_referenced() and name not in ns and not hasattr(builtins, name) \
-                    and name not in found:
-                found.append(name)
-    return found
-
-
-def _exercise_of(cells, i: int) -> str:
-    """The exercise a solution cell answers: the last ``**Exercise N.M`` of the markdown before it."""
-    for c in reversed(cells[:i]):
-        if c.cell_type == "markdown":
-            m = _EXERCISE.findall(c.source)
-            if m:
-                return m[-1]
-    return ""
-
-
-def _read_notebook(path: Path):
-    """The notebook at ``path``, or a LifterError saying why it cannot be read."""
-    import nbformat
-
-    from ..errors import LifterError
-
-    if not path.is_file():
-        raise LifterError(f"{path.name} is not in {path.parent}: the capstone reads your chapters from the "
-                          "folder of this notebook (open it from there)")
-    try:
-        return nbformat.read(path, as_version=4)
-    except Exception as exc:  # noqa: BLE001 - nbformat raises several types for a broken file
-        raise LifterError(f"{path.name} is not a readable notebook ({type(exc).__name__})") from None
-
-
 def _imports_and_solutions(nb):
-    """The chapter's import statements and its solution functions (node, exercise)."""
-    imports, defs = [], []
-    for i, cell in enumerate(nb.cells):
-        tree = _parse(cell.source) if cell.cell_type == "code" else None
-        if tree is None:
+    """The chapter's import statements (without the library's answers) and its solution functions,
+    each with the exercise of the last ``**Exercise N.M`` before it."""
+    imports, defs, exercise = [], [], ""
+    for cell in nb.cells:
+        if cell.cell_type == "markdown":
+            exercise = ([exercise] + _EXERCISE.findall(cell.source))[-1]
+        if cell.cell_type != "code":
             continue
+        code = "\n".join("" if ln.lstrip().startswith(("%", "!")) else ln for ln in cell.source.splitlines())
+        try:
+            tree = ast.parse(code)
+        except SyntaxError:
+            continue
+        solution = "solution" in cell.get("metadata", {}).get("tags", []) or "checks.ex" in cell.source
         for node in tree.body:
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("lifter_lib"):
                 node.names = [a for a in node.names if (a.asname or a.name) not in REFERENCES]
@@ -217,75 +132,55 @@ def _imports_and_solutions(nb):
                     imports.append(node)
             elif isinstance(node, (ast.Import, ast.ImportFrom)):
                 imports.append(node)
-            elif isinstance(node, ast.FunctionDef) and _is_solution(cell):
-                defs.append((node, _exercise_of(nb.cells, i)))
+            elif isinstance(node, ast.FunctionDef) and solution:
+                defs.append((node, exercise))
     return imports, defs
 
 
+def _run(node, ns: dict, path: Path) -> None:
+    exec(compile(ast.Module([node], []), str(path), "exec"), ns)  # noqa: S102 - the student's own chapter
+
+
 def load_chapter(path, base: dict | None = None, elsewhere: dict | None = None) -> Chapter:
-    """The solution namespace of the chapter saved at ``path`` (module docstring).
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The notebook file.
-    base : dict, optional
-        Names to start from (the parts of earlier chapters); the chapter's own definitions win.
-    elsewhere : dict, optional
-        Name -> the chapter of an earlier part that is not ready (for the message).
-
-    Returns
-    -------
-    Chapter
-
-    Raises
-    ------
-    LifterError
-        The file is missing or not a notebook.
-    """
-    path = Path(path)
-    nb = _read_notebook(path)
+    """The solution namespace of the chapter saved at ``path``, on top of ``base`` (the earlier parts);
+    ``elsewhere`` maps an earlier part that is not ready to its chapter, for the message."""
+    path, elsewhere = Path(path), elsewhere or {}
+    if not path.is_file():
+        raise LifterError(f"{path.name} is not in {path.parent}: the capstone reads your chapters from the "
+                          "folder of this notebook (open it from there)")
+    imports, defs = _imports_and_solutions(read_notebook(path))
     ns = {"__name__": _MODULE, "np": np, "math": math, **(base or {})}
-    imports, defs = _imports_and_solutions(nb)
     for node in imports:
         try:
-            exec(compile(ast.Module([node], []), str(path), "exec"), ns)  # noqa: S102 - the student's own chapter
+            _run(node, ns, path)
         except Exception:  # noqa: BLE001, S112 - an import the parts do not need (a widget library, ...)
             continue
     chapter = Chapter(path.name, ns)
     for node, exercise in defs:
         chapter.exercises.setdefault(node.name, exercise)
+        chapter.uses[node.name] = _global_names(node)
         if _is_stub(node):
             chapter.problems[node.name] = "is not written yet (it still raises NotImplementedError)"
         try:
-            exec(compile(ast.Module([node], []), str(path), "exec"), ns)  # noqa: S102
+            _run(node, ns, path)
         except NameError as exc:  # a default value that names a variable of the chapter
             chapter.problems[node.name] = f"uses `{exc.name}`, which is defined elsewhere in the chapter"
     for node, _ in defs:
-        if node.name not in chapter.problems:
-            missing = _missing_globals(node, ns)
-            if missing and missing[0] in (elsewhere or {}):
-                chapter.problems[node.name] = (f"calls `{missing[0]}`, which is not ready yet in "
-                                               f"{elsewhere[missing[0]]}")
-            elif missing:
-                chapter.problems[node.name] = (f"uses `{missing[0]}`, which is defined elsewhere in the chapter "
-                                               "(outside its exercises): define it inside the function")
+        missing = [n for n in chapter.uses[node.name] if n not in ns and not hasattr(builtins, n)]
+        if node.name in chapter.problems or not missing:
+            continue
+        if missing[0] in elsewhere:
+            chapter.problems[node.name] = f"calls `{missing[0]}`, which is not ready yet in {elsewhere[missing[0]]}"
+        else:
+            chapter.problems[node.name] = (f"uses `{missing[0]}`, which is defined elsewhere in the chapter "
+                                           "(outside its exercises): define it inside the function")
     return chapter
 
 
 @dataclass
 class Parts:
-    """The student's parts for the capstone, with what is not ready yet.
-
-    Attributes
-    ----------
-    chapters : dict
-        Chapter file -> :class:`Chapter`.
-    ready : dict
-        Function name -> the student's function, for the parts that are ready.
-    problems : dict
-        Function name -> the :class:`PartNotReady` that says why it is not.
-    """
+    """The student's parts for the capstone: the loaded ``chapters``, the parts that are ``ready`` and
+    the :class:`PartNotReady` of each that is not (``problems``); ``parts.my_flight`` is one part."""
 
     chapters: dict
     ready: dict
@@ -301,16 +196,7 @@ class Parts:
         raise AttributeError(f"the capstone takes no part named {name!r}")
 
     def get(self, name: str):
-        """The part ``name``, or a stand-in that raises its :class:`PartNotReady` when called.
-
-        Parameters
-        ----------
-        name : str
-
-        Returns
-        -------
-        callable
-        """
+        """The part ``name``, or a stand-in that raises its :class:`PartNotReady` when called."""
         if name in self.ready:
             return self.ready[name]
         problem = self.problems[name]
@@ -321,47 +207,22 @@ class Parts:
         return not_ready
 
     def names(self) -> dict:
-        """simulate's keyword -> (your function's name, its exercise), for :func:`checks.lifter_run`.
-
-        Returns
-        -------
-        dict
-        """
+        """simulate's keyword -> (the student's function, its exercise), for ``checks.lifter_run``."""
         out = {"plate": ("my_plate", "9.1")}
         for key, fn in KEYWORDS.items():
-            ch = next(c for c, names in PARTS if fn in names)
-            out[key] = (fn, self.chapters[ch].exercises.get(fn, "") if ch in self.chapters else "")
+            ch = self.chapters.get(_chapter_of(fn))
+            out[key] = (fn, ch.exercises.get(fn, "") if ch else "")
         return out
 
     def run(self, setup, plate, **parts):
-        """``simulate(setup, plate=plate, **machine)`` on your machine; a part that fails is named.
-
-        Parameters
-        ----------
-        setup : LiftingSetup
-        plate : callable
-            Your ``plate(theta, omega) -> (Y, V)``.
-        **parts
-            Parts to use instead of yours (for an experiment).
-
-        Returns
-        -------
-        SimResult
-
-        Raises
-        ------
-        PartNotReady
-            A part is not ready, raised an error, or returned what the simulator cannot use.
-        """
-        from ..errors import LifterError
+        """``simulate(setup, plate=plate)`` on the student's machine, ``parts`` replacing some of it;
+        a part that fails, or returns what the simulator cannot use, is named (:class:`PartNotReady`)."""
         from ..sim import simulate
 
         machine = {**self.machine()[0], **parts}
         try:
             return simulate(setup, plate=plate, **machine)
-        except PartNotReady:
-            raise
-        except NotImplementedError:
+        except (PartNotReady, NotImplementedError):
             raise
         except LifterError as exc:
             key = next((k for k in ("plate", *KEYWORDS) if str(exc).startswith(k)), None)
@@ -380,38 +241,26 @@ class Parts:
 
     def _blame(self, key: str, why: str) -> PartNotReady:
         fn, exercise = self.names()[key]
-        ch = "this chapter" if key == "plate" else next(c for c, names in PARTS if fn in names)
-        return PartNotReady(ch, exercise, fn, why)
+        return PartNotReady("this chapter" if key == "plate" else _chapter_of(fn), exercise, fn, why)
 
     def machine(self) -> tuple[dict, list[str]]:
-        """The student's machine as :func:`~lifter_lib.sim.simulate`'s keywords, and notes.
-
-        Returns
-        -------
-        (dict, list of str)
-            ``controller1, controller2, flight, impact, next_hit`` and the notes (none today).
-        """
+        """The student's machine as simulate's keywords, and notes (none today)."""
         self.plan  # noqa: B018 - not ready: its course line
-        return {"controller1": self.my_controller1, "controller2": self.rh_controller, "flight": self.my_flight,
-                "impact": self.my_impact, "next_hit": self.my_next_hit}, []
+        return {key: getattr(self, fn) for key, fn in KEYWORDS.items()}, []
 
     def summary(self) -> str:
-        """One line per part: its chapter, and whether it is ready.
+        """One line per part: its chapter, and whether it is ready."""
+        return "\n".join(f"{n:15s} ({chapter}): " + ("✅ ready" if n in self.ready else f"⛔ {self.problems[n].why}")
+                         for chapter, names in PARTS for n in names)
 
-        Returns
-        -------
-        str
-        """
-        lines = []
-        for chapter, names in PARTS:
-            for n in names:
-                mark = "✅ ready" if n in self.ready else f"⛔ {self.problems[n].why}"
-                lines.append(f"{n:15s} ({chapter}): {mark}")
-        return "\n".join(lines)
+
+def _chapter_of(fn: str) -> str:
+    """The chapter a part comes from."""
+    return next(c for c, names in PARTS if fn in names)
 
 
 def load(folder=None, parts=PARTS) -> Parts:
-    """Every part the capstone needs, from the chapters saved in ``folder`` (default: this folder).
+    """Every part the capstone needs, from the chapters saved in ``folder``.
 
     Parameters
     ----------
@@ -436,6 +285,3 @@ def load(folder=None, parts=PARTS) -> Parts:
             except PartNotReady as exc:
                 problems[w] = exc
     return Parts(chapters, ready, problems)
-
-
-__all__ = ["KEYWORDS", "PARTS", "REFERENCES", "Chapter", "PartNotReady", "Parts", "load", "load_chapter"]

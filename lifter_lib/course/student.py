@@ -1,11 +1,10 @@
-"""Student versions of the course notebooks: solutions removed, outputs cleared.
+"""Student versions of the course notebooks: ``python -m lifter_lib student-version SRC OUT [--force]``.
 
-``python -m lifter_lib student-version SRC OUT [--force]``. Solution code between ``### BEGIN
-SOLUTION`` and ``### END SOLUTION`` in a cell tagged ``solution`` becomes a stub (code:
-``raise NotImplementedError()``, markdown: ``YOUR ANSWER HERE``); each run of ``discussion`` cells
-becomes one :data:`DISCUSSION_PROMPT` cell; outputs, run metadata and widget state go; local files
-the markdown shows are copied along. Everything is checked before anything is written, and a
-destination that leads back into the sources is refused; files are replaced, never written through.
+In a cell tagged ``solution``, each region between ``### BEGIN SOLUTION`` and ``### END SOLUTION``
+becomes a stub; each run of ``discussion`` cells becomes one :data:`DISCUSSION_PROMPT` cell;
+outputs, run metadata and widget state go; local files the markdown shows are copied along.
+Everything is checked before anything is written, and no file is written into, or through a link
+to, the solution folders.
 """
 
 from __future__ import annotations
@@ -19,7 +18,7 @@ from typing import NamedTuple
 
 from ..errors import LifterError
 from ..output import OutputTarget, write_files
-from .chapters import NOTEBOOKS_DIR
+from .chapters import NOTEBOOKS_DIR, read_notebook
 
 BEGIN = "### BEGIN SOLUTION"
 END = "### END SOLUTION"
@@ -30,66 +29,44 @@ DISCUSSION_TAG = "discussion"
 #: the markdown cell that replaces each run of consecutive ``discussion`` cells
 DISCUSSION_PROMPT = "**Your answer.** Write your answer here."
 _EXERCISE = re.compile(r"\*\*Exercise\s+\d[\w.]*")
-
-#: cell metadata keys that record a run, not the content
-_RUN_METADATA = ("execution", "collapsed", "scrolled", "ExecuteTime")
+_LINK = re.compile(r"""\]\(\s*<?([^)\s>]+)>?(?:\s+["'][^)]*)?\)|\bsrc\s*=\s*["']([^"']+)["']""")
 
 
 class Written(NamedTuple):
-    """One file written by :func:`build_student_versions`.
-
-    Attributes
-    ----------
-    path : pathlib.Path
-        The file written.
-    stubs : int
-        Solution regions replaced by stubs (0 for a copied figure).
-    discussions : int
-        ``discussion`` cells removed (0 for a copied figure).
-    """
+    """One file written: its path, and the solution regions and discussion cells it lost (0 for a figure)."""
 
     path: Path
     stubs: int
     discussions: int
 
 
-def _path(what: str, value) -> Path:
-    """``value`` (from the command line) as a Path, or a LifterError naming ``what``."""
-    text = os.fspath(value)
-    if not text.strip() or "\0" in text:
-        raise LifterError(f"{what} must name a file or folder, got {text!r}"[:200])
-    return Path(text)
-
-
-def _is_marker(line: str, marker: str) -> bool:
-    return line.strip().startswith(marker)
-
-
-def _tags(cell) -> list[str]:
+def tags(cell) -> list[str]:
+    """The cell's tags."""
     return list(cell.get("metadata", {}).get("tags", []))
 
 
-def _cell_label(name: str, index: int, cell) -> str:
-    cid = cell.get("id")
-    return f"{name}, cell {index + 1}" + (f" (id {cid})" if cid else "")
+def clear_run(cell):
+    """Remove the cell's outputs, execution count and run metadata (in place); return it."""
+    if cell.cell_type == "code":
+        cell.outputs, cell.execution_count = [], None
+    for key in ("execution", "collapsed", "scrolled", "ExecuteTime"):
+        cell.get("metadata", {}).pop(key, None)
+    return cell
 
 
 def _replace_regions(source: str, cell_type: str, where: str) -> tuple[str, int]:
-    """Replace every BEGIN/END region of ``source``; return the new source and the region count."""
+    """``source`` with every BEGIN/END region replaced by a stub, and the number of regions."""
     out: list[str] = []
-    regions = 0
-    inside = False
+    regions, inside = 0, False
     for lineno, line in enumerate(source.splitlines(), start=1):
-        if _is_marker(line, BEGIN):
+        if line.strip().startswith(BEGIN):
             if inside:
                 raise LifterError(f"{where}: line {lineno} opens a solution inside another one "
                                   f"(missing '{END}' before it)")
-            inside = True
-            regions += 1
+            inside, regions = True, regions + 1
             indent = line[: len(line) - len(line.lstrip())]
-            stub = CODE_STUB if cell_type == "code" else TEXT_STUB
-            out.extend(indent + s for s in stub)
-        elif _is_marker(line, END):
+            out.extend(indent + s for s in (CODE_STUB if cell_type == "code" else TEXT_STUB))
+        elif line.strip().startswith(END):
             if not inside:
                 raise LifterError(f"{where}: line {lineno} has '{END}' without a '{BEGIN}' before it")
             inside = False
@@ -98,10 +75,6 @@ def _replace_regions(source: str, cell_type: str, where: str) -> tuple[str, int]
     if inside:
         raise LifterError(f"{where}: '{BEGIN}' is never closed by '{END}'")
     return "\n".join(out), regions
-
-
-def _has_markers(source: str) -> bool:
-    return any(_is_marker(ln, BEGIN) or _is_marker(ln, END) for ln in source.splitlines())
 
 
 def _discussion_prompt(cell, where: str):
@@ -120,53 +93,27 @@ def _discussion_prompt(cell, where: str):
 
 def _strip_cell(cell, where: str) -> int:
     """Stub the solution regions of ``cell`` and clear its run data in place; return the stub count."""
-    tagged = SOLUTION_TAG in _tags(cell)
-    marked = _has_markers(cell.source)
+    tagged = SOLUTION_TAG in tags(cell)
+    marked = any(ln.strip().startswith((BEGIN, END)) for ln in cell.source.splitlines())
     if marked and not tagged:
         raise LifterError(f"{where}: has solution markers but is not tagged '{SOLUTION_TAG}'")
     if tagged and not marked:
-        raise LifterError(f"{where}: is tagged '{SOLUTION_TAG}' but has no '{BEGIN}' ... "
-                          f"'{END}' lines")
+        raise LifterError(f"{where}: is tagged '{SOLUTION_TAG}' but has no '{BEGIN}' ... '{END}' lines")
     stubs = 0
     if marked:
         cell.source, stubs = _replace_regions(cell.source, cell.cell_type, where)
-    if cell.cell_type == "code":
-        cell.outputs = []
-        cell.execution_count = None
-    md = cell.get("metadata", {})
-    for key in _RUN_METADATA:
-        md.pop(key, None)
+    clear_run(cell)
     return stubs
 
 
 def student_notebook(nb, name: str = "notebook"):
-    """Return ``(student_copy, stubs)``: a stripped deep copy of the notebook node ``nb``.
-
-    Parameters
-    ----------
-    nb : nbformat.NotebookNode
-        The solution notebook (not modified).
-    name : str
-        Used in error messages.
-
-    Returns
-    -------
-    (nbformat.NotebookNode, int)
-        The student version and the number of solution regions replaced by stubs.
-
-    Raises
-    ------
-    LifterError
-        Naming the notebook and cell, for unbalanced or misplaced markers and for a discussion
-        cell that states an exercise.
-    """
+    """``(student copy, stubs)`` of the solution notebook ``nb`` (not modified); a LifterError names
+    the cell of a misplaced marker or of a discussion cell that states an exercise."""
     nb = copy.deepcopy(nb)
-    stubs = 0
-    cells = []
-    after_discussion = False
+    stubs, cells, after_discussion = 0, [], False
     for i, cell in enumerate(nb.cells):
-        where = _cell_label(name, i, cell)
-        if DISCUSSION_TAG in _tags(cell):
+        where = f"{name}, cell {i + 1}" + (f" (id {cell.id})" if cell.get("id") else "")
+        if DISCUSSION_TAG in tags(cell):
             if not after_discussion:
                 cells.append(_discussion_prompt(cell, where))
             after_discussion = True
@@ -177,9 +124,6 @@ def student_notebook(nb, name: str = "notebook"):
     nb.cells = cells
     nb.metadata.pop("widgets", None)
     return nb, stubs
-
-
-_LINK = re.compile(r"""\]\(\s*<?([^)\s>]+)>?(?:\s+["'][^)]*)?\)|\bsrc\s*=\s*["']([^"']+)["']""")
 
 
 def _referenced_files(nb, folder: Path) -> list[Path]:
@@ -200,6 +144,7 @@ def _referenced_files(nb, folder: Path) -> list[Path]:
 
 
 def _notebooks_in(src: Path) -> list[Path]:
+    """The notebook ``src``, or the notebooks in the folder ``src``."""
     if src.is_file():
         if src.suffix != ".ipynb":
             raise LifterError(f"{src} is not a notebook (.ipynb)")
@@ -212,18 +157,6 @@ def _notebooks_in(src: Path) -> list[Path]:
     return found
 
 
-def repo_notebooks_dir() -> Path | None:
-    """The repository's own ``notebooks/`` folder, when lifter_lib runs from a checkout.
-
-    Returns
-    -------
-    pathlib.Path or None
-        The folder, or None in an installation without it.
-    """
-    d = NOTEBOOKS_DIR
-    return d if d.is_dir() else None
-
-
 def _inside(a: Path, b: Path) -> bool:
     """True when ``a`` is ``b`` or lies below it (both resolved)."""
     return a == b or b in a.parents
@@ -232,21 +165,18 @@ def _inside(a: Path, b: Path) -> bool:
 def _protected_dirs(src: Path) -> list[Path]:
     """The folders no student file may land in: the source's folder and the repository's notebooks/."""
     src_dir = (src if src.is_dir() else src.parent).resolve()
-    repo_nb = repo_notebooks_dir()
-    return [src_dir] + ([repo_nb.resolve()] if repo_nb else [])
+    return [src_dir] + ([NOTEBOOKS_DIR.resolve()] if NOTEBOOKS_DIR.is_dir() else [])
 
 
 def _check_destination(src: Path, out: Path, force: bool) -> None:
-    """Refuse an ``out`` in or around the solution folders, an existing ``out`` without ``force``,
-    and a missing parent folder."""
+    """Refuse an ``out`` in or around the solution folders, an existing one without ``force``, and a
+    missing parent folder."""
     out_r = out.resolve()
     for p in _protected_dirs(src):
-        if _inside(out_r, p):
-            raise LifterError(f"refusing to write student versions into {out}: it is (inside) the "
-                              f"solution folder {p.name}/; name a separate folder")
-        if _inside(p, out_r):
-            raise LifterError(f"refusing to write student versions into {out}: it contains the "
-                              f"solution folder {p.name}/; name a separate folder")
+        for a, b, how in ((out_r, p, "is (inside)"), (p, out_r, "contains")):
+            if _inside(a, b):
+                raise LifterError(f"refusing to write student versions into {out}: it {how} the "
+                                  f"solution folder {p.name}/; name a separate folder")
     if out.exists() and not out.is_dir():
         raise LifterError(f"{out} exists and is not a folder")
     if out.exists() and not force:
@@ -263,16 +193,9 @@ def _file_id(p: Path) -> tuple[int, int] | None:
     return (st.st_dev, st.st_ino)
 
 
-def _source_files(src: Path, assets: list[Path]) -> dict[tuple[int, int], Path]:
-    """(device, inode) of every notebook in the protected folders and of every copied figure."""
-    files = list(assets)
-    for d in _protected_dirs(src):
-        files += [p for p in d.glob("*.ipynb") if p.is_file()]
-    return {fid: p for p in files if (fid := _file_id(p)) is not None}
-
-
 def _check_target(target: Path, out: Path, protected: list[Path], sources: dict) -> None:
-    """Refuse a destination file that leads into the sources, outside ``out``, or onto a folder."""
+    """Refuse a destination file that leads into the sources, outside ``out``, or onto a folder;
+    ``sources`` maps (device, inode) to every source notebook and copied figure."""
     out_r = Path(os.path.realpath(out))
     folder = target.parent
     while folder != out and folder != folder.parent:  # OUT/figures, ...: existing ones must be folders
@@ -300,23 +223,8 @@ def _check_target(target: Path, out: Path, protected: list[Path], sources: dict)
             raise LifterError(f"refusing to write {target}: it is a link into the solution folder {p.name}/")
 
 
-def _read_notebook(p: Path):
-    """Read and schema-validate one notebook; one-line LifterError if it cannot be used."""
-    import nbformat
-
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            nb = nbformat.read(p, as_version=4)
-    except Exception as exc:  # nbformat raises several types for a broken file
-        msg = str(exc).strip().splitlines()
-        raise LifterError(f"{p.name} is not a readable notebook: {msg[0] if msg else type(exc).__name__}") from None
-    _validate(nb, p.name)
-    return nb
-
-
 def _validate(nb, name: str) -> None:
-    """Raise a one-line LifterError naming ``name`` and the first schema problem of ``nb``."""
+    """A one-line LifterError naming ``name`` and the first schema problem of ``nb``, if any."""
     import nbformat
 
     try:
@@ -335,15 +243,15 @@ def _plan(paths, out, convert):
     """What to write: [(target, writer, stubs, discussions)] (notebooks, then their files) and the files."""
     import nbformat
 
-    plan: list[tuple[Path, object, int, int]] = []
-    assets: list[Path] = []
+    plan, assets = [], []
     for p in paths:
-        nb = _read_notebook(p)
+        nb = read_notebook(p)
+        _validate(nb, p.name)
         snb, stubs = convert(nb, p.name)
         _validate(snb, f"the student version of {p.name}")
         data = nbformat.writes(snb).rstrip("\n").encode("utf-8") + b"\n"
         plan.append((out / p.name, lambda f, data=data: f.write(data), stubs,
-                     sum(DISCUSSION_TAG in _tags(c) for c in nb.cells)))
+                     sum(DISCUSSION_TAG in tags(c) for c in nb.cells)))
         assets += [a for a in _referenced_files(nb, p.parent) if a not in assets]
     base = paths[0].parent.resolve()
     plan += [(out / a.relative_to(base), lambda f, a=a: f.write(a.read_bytes()), 0, 0) for a in assets]
@@ -351,43 +259,24 @@ def _plan(paths, out, convert):
 
 
 def build_student_versions(src, out, force: bool = False, nbgrader: bool = False) -> list[Written]:
-    """Write the student version of every notebook in ``src`` into folder ``out``.
-
-    Parameters
-    ----------
-    src : str or os.PathLike
-        A folder of solution notebooks, or one ``.ipynb`` file.
-    out : str or os.PathLike
-        The folder to write into; it must not exist unless ``force``.
-    force : bool
-        Reuse an existing ``out``: the generated files replace files of the same name, other
-        files in ``out`` are left alone.
-    nbgrader : bool
-        Write nbgrader source notebooks instead (:mod:`lifter_lib.course.grading`): the solutions
-        stay, in nbgrader's solution cells, with each check in a locked autograded test cell.
-
-    Returns
-    -------
-    list of Written
-        ``(path, stubs, discussions)`` for every file written, notebooks first.
-
-    Raises
-    ------
-    LifterError
-        Before anything is written: for an unreadable or schema-invalid notebook, bad markers,
-        a destination in or around the sources, or a destination file that is (a link to) a
-        source file or leads outside ``out``.
-    """
+    """Write the student version (or with ``nbgrader``, the nbgrader source version) of every
+    notebook in ``src`` (a folder or one file) into the folder ``out``; with ``force`` an existing
+    ``out`` is reused, its other files left alone. Returns what was written, notebooks first."""
     if nbgrader:
         from .grading import nbgrader_notebook as convert
     else:
         convert = student_notebook
-    src, out = _path("SRC", src), _path("OUT", out)
+    for what, value in (("SRC", src), ("OUT", out)):
+        text = os.fspath(value)
+        if not text.strip() or "\0" in text:
+            raise LifterError(f"{what} must name a file or folder, got {text!r}"[:200])
+    src, out = Path(os.fspath(src)), Path(os.fspath(out))
     paths = _notebooks_in(src)
     _check_destination(src, out, force)
     plan, assets = _plan(paths, out, convert)
     protected = _protected_dirs(src)
-    sources = _source_files(src, assets)
+    files = assets + [p for d in protected for p in d.glob("*.ipynb") if p.is_file()]
+    sources = {fid: p for p in files if (fid := _file_id(p)) is not None}
     for target, *_ in plan:
         _check_target(target, out, protected, sources)
     try:
@@ -399,7 +288,3 @@ def build_student_versions(src, out, force: bool = False, nbgrader: bool = False
         _check_target(target, out, protected, sources)  # again, now that the folders exist
     write_files([(OutputTarget(t, force=force), w) for t, w, _, _ in plan])
     return [Written(t, n, d) for t, _, n, d in plan]
-
-
-__all__ = ["BEGIN", "END", "CODE_STUB", "TEXT_STUB", "SOLUTION_TAG", "DISCUSSION_TAG", "DISCUSSION_PROMPT",
-           "Written", "build_student_versions", "student_notebook", "repo_notebooks_dir"]
