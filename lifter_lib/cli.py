@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 
@@ -33,27 +34,28 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'s' if n != 1 else ''}"
+
+
 def _cmd_student_version(args) -> int:
     from .course.student import build_student_versions
 
     for w in build_student_versions(args.src, args.out, force=args.force, nbgrader=args.nbgrader):
         if w.path.suffix == ".ipynb" and args.nbgrader:
-            print(f"wrote {w.path} (nbgrader source: {w.stubs} solution region{'s' if w.stubs != 1 else ''}, "
-                  f"{w.discussions} discussion cell{'s' if w.discussions != 1 else ''} in answer cells)")
+            print(f"wrote {w.path} (nbgrader source: {_plural(w.stubs, 'solution region')}, "
+                  f"{_plural(w.discussions, 'discussion cell')} in answer cells)")
         elif w.path.suffix == ".ipynb":
-            gone = f", {w.discussions} discussion cell{'s' if w.discussions != 1 else ''} removed" if w.discussions else ""
-            print(f"wrote {w.path} ({w.stubs} solution{'s' if w.stubs != 1 else ''} replaced by stubs{gone})")
+            gone = f", {_plural(w.discussions, 'discussion cell')} removed" if w.discussions else ""
+            print(f"wrote {w.path} ({_plural(w.stubs, 'solution')} replaced by stubs{gone})")
         else:
             print(f"copied {w.path}")
     return 0
 
 
 # ----- Chapter 4: analyze ---------------------------------------------------------------------
-#: exit codes of ``analyze``: e estimated / analysed but no e (not a bouncing ball, too few impacts)
-ANALYZE_OK, ANALYZE_NO_E = 0, 1
-
-
 def _format_analysis(a) -> str:
+    """The table of impacts and the restitution estimate that ``analyze`` prints."""
     imp, r, info = a.impacts, a.restitution, a.info
     if info.kind == "audio":
         head = (f"{info.name}: {info.sample_rate} Hz, channel {info.channel} of {info.n_channels}, "
@@ -90,6 +92,7 @@ def _format_analysis(a) -> str:
 
 
 def _parse_channel(text):
+    """``--channel``: a channel number, or None for 'auto'."""
     if text is None or text.strip().lower() == "auto":
         return None
     try:
@@ -99,6 +102,13 @@ def _parse_channel(text):
     if ch < 0:
         raise LifterError(f"--channel must be >= 0, got {ch}")
     return ch
+
+
+def _headless() -> None:
+    """Draw without a display (matplotlib's Agg backend)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
 
 
 def _cmd_analyze(args) -> int:
@@ -116,9 +126,7 @@ def _cmd_analyze(args) -> int:
             raise
         raise LifterError(f"{args.file}: could not analyse it ({type(exc).__name__}: {exc})".split("\n")[0]) from None
     if plot is not None:
-        import matplotlib
-
-        matplotlib.use("Agg")
+        _headless()
         import matplotlib.pyplot as plt
 
         from .plots.acoustics import plot_analysis
@@ -132,16 +140,12 @@ def _cmd_analyze(args) -> int:
         print(_format_analysis(a))
         if plot is not None:
             print(f"plot written to {plot.written()}")
-    return ANALYZE_OK if a.ok else ANALYZE_NO_E
+    return 0 if a.ok else 1  # 1: analysed, but no e (not a bouncing ball, too few impacts)
 
 
 # ----- Chapters 5-6: the lifting simulator ----------------------------------------------------
-
-
 def _simulate_overrides(args) -> dict:
     """Check simulate's options before any work; return the preset overrides they ask for."""
-    import math
-
     from .sim.presets import PRESETS
     from .sim.simulator import MAX_DURATION
 
@@ -163,6 +167,7 @@ def _simulate_overrides(args) -> dict:
 
 
 def _print_run(name: str, result, phases) -> None:
+    """The run's status, its collision table and its phases, as ``simulate`` prints them."""
     c = result.collisions
     print(f"preset {name}: {result.describe()}, {len(c)} hits in {result.setup.duration:g} s")
     print(f"{'time [s]':>9} {'hit [mm]':>9} {'apex [m]':>9}")
@@ -174,8 +179,6 @@ def _print_run(name: str, result, phases) -> None:
 
 def _json_safe(x):
     """``x`` with every non-finite float replaced by None (JSON has no NaN)."""
-    import math
-
     if isinstance(x, float):
         return x if math.isfinite(x) else None
     if isinstance(x, dict):
@@ -197,9 +200,7 @@ def _cmd_simulate(args) -> int:
     result = simulate(setup)
     phases = phase_summaries(result) if result.setup.controller == "controller1" else []
     if plot is not None:
-        import matplotlib
-
-        matplotlib.use("Agg")
+        _headless()
         from .plots.lifting import plot_run
 
         save_figure(plot_run(result), plot, dpi=120)
@@ -219,6 +220,7 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_book(args):
+    """The ``book`` subcommand."""
     from .course.book import build_book
 
     print(f"wrote {build_book(args.out, force=args.force, binder=args.binder)}")

@@ -67,11 +67,6 @@ def navigation(notebook: str) -> str:
     return f"{prev} | [Contents]({CHAPTERS[0][0]}) | {nxt}"
 
 
-def _is_navigation_line(text: str) -> bool:
-    """True for a markdown cell's source that holds a navigation line."""
-    return "[Contents](" in text and text.count("|") == 2 and "\n" not in text.strip()
-
-
 def read_notebook(path):
     """The notebook at ``path`` (nbformat 4), or a one-line LifterError saying why it cannot be read."""
     import nbformat
@@ -110,7 +105,8 @@ def update_navigation(folder) -> list[str]:
         nb = read_notebook(path)
         line = navigation(name)
         last = nb.cells[-1] if nb.cells else None
-        if last is not None and last.cell_type == "markdown" and _is_navigation_line(last.source):
+        text = last.source if last is not None and last.cell_type == "markdown" else ""
+        if "[Contents](" in text and text.count("|") == 2 and "\n" not in text.strip():  # a navigation line
             if last.source == line:
                 continue
             last.source = line

@@ -187,10 +187,9 @@ def _check_destination(src: Path, out: Path, force: bool) -> None:
 
 def _file_id(p: Path) -> tuple[int, int] | None:
     try:
-        st = os.stat(p)
+        return (st := os.stat(p)).st_dev, st.st_ino
     except OSError:
         return None
-    return (st.st_dev, st.st_ino)
 
 
 def _check_target(target: Path, out: Path, protected: list[Path], sources: dict) -> None:

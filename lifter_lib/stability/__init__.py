@@ -1,8 +1,6 @@
 """Stability beyond the paper: the open-loop window (Section 2.2), the bounce map of Controller 1
-(Section 4) and its eigenvalues against those fitted to simulated runs.
-
-The chapters also reach the helpers below through this package; they are importable from their
-modules and not part of the public list.
+(Section 4) and its eigenvalues against those fitted to simulated runs. (The ``as`` imports are
+helpers the chapters reach through this package; they are not in the public list.)
 """
 
 from .bounce_map import (

@@ -184,12 +184,7 @@ class LoopAnalysis:
 
 def _reduced(setup: LoopSetup):
     """Indices of the state kept: drop a sum whose integral gain is zero (it would drift)."""
-    keep = [0, 1, 2, 3]
-    if setup.c1.Ki != 0.0:
-        keep.append(4)
-    if setup.c1.Kiy != 0.0:
-        keep.append(5)
-    return keep
+    return [0, 1, 2, 3] + [4] * (setup.c1.Ki != 0.0) + [5] * (setup.c1.Kiy != 0.0)
 
 
 def orbit_guess(setup: LoopSetup) -> np.ndarray:
@@ -218,10 +213,9 @@ def _polish(x_start, setup: LoopSetup, keep):
 
     try:
         z, *_ = fsolve(F, x_start[keep], full_output=True, xtol=1e-13)
-        ok = np.all(np.isfinite(z)) and np.max(np.abs(F(z))) < 1e-9
+        if not (np.all(np.isfinite(z)) and np.max(np.abs(F(z))) < 1e-9):
+            return None
     except LifterError:
-        ok = False
-    if not ok:
         return None
     out = x_start.copy()
     out[keep] = z

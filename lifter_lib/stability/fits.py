@@ -7,8 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ball.flight import desired_interval
-from ..control.controller1 import Controller1Params
-from ..errors import require, require_finite, require_int, require_positive
+from ..errors import require
 from .bounce_map import LoopSetup, _by_magnitude, _reduced, analyse_loop
 
 
@@ -62,10 +61,9 @@ def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, ampli
                      every: float = 3.0, seed: int = 1, skip: int = 10, min_modulus: float = 0.3) -> MapCheck:
     """Fit the bounce map (Eqs. 10-21) to the simulator and compare eigenvalues with :func:`analyse_loop`.
 
-    The simulator (Section 5's run, real Controller 2) is excited by changing Hr every ``every`` s
-    to Hr + U(-amplitude, amplitude) (seeded); the state at each hit is fitted by
-    x(k+1) = A x(k) + B Hr(k) + c after ``skip`` hits. Eigenvalues below ``min_modulus`` decay
-    within two bounces and are hardly excited, so the headline error is over the dominant ones.
+    Section 5's run is excited by setting Hr to Hr + U(-amplitude, amplitude) every ``every`` s; the
+    state at each hit after ``skip`` is fitted by x(k+1) = A x(k) + B Hr(k) + c. Eigenvalues below
+    ``min_modulus`` are hardly excited, so the headline error is over the dominant ones.
 
     Parameters
     ----------
@@ -91,14 +89,10 @@ def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, ampli
     """
     from ..sim.simulator import LiftingSetup, simulate
 
-    c1 = Controller1Params() if c1 is None else c1
-    require(isinstance(c1, Controller1Params), f"c1 must be a Controller1Params, got {type(c1).__name__}")
-    Hr, amplitude = require_finite("Hr", Hr), require_finite("amplitude", amplitude)
-    duration, every = require_positive("duration", duration), require_positive("every", every)
-    require(amplitude >= 0, f"amplitude must be >= 0, got {amplitude:g}")
-    require(Hr - amplitude > c1.Ypref, f"Hr - amplitude = {Hr - amplitude:g} m must stay above Y_pref = {c1.Ypref:.4g} m")
-    rng = np.random.default_rng(require_int("seed", seed, lo=0))
-    skip, min_modulus = require_int("skip", skip, lo=0), require_finite("min_modulus", min_modulus)
+    setup = LoopSetup(Hr=Hr, c1=c1)  # checks Hr and c1
+    c1 = setup.c1
+    require(0 <= amplitude < Hr - c1.Ypref, f"amplitude = {amplitude:g} m must be >= 0 and keep Hr above Y_pref")
+    rng = np.random.default_rng(seed)
     hr = ((0.0, Hr),) + tuple((float(t), float(Hr + rng.uniform(-amplitude, amplitude)))
                               for t in np.arange(every, duration, every))
     r = simulate(LiftingSetup(duration=duration, hr=hr, c1=c1))
@@ -106,7 +100,6 @@ def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, ampli
     c = r.collisions
     require(len(c) - 1 - skip > 8, f"the run has {len(c)} hits; with skip = {skip} too few are left to fit the map")
     X = _states_from_hits(c.measured_time, c.hit_height, c.plate_speed, c.ball_speed_before, c.Hr, c1)
-    setup = LoopSetup(Hr=Hr, c1=c1)
     _, fitted = _fit_linear_map(X[skip:], c.Hr[1:][skip:], _reduced(setup))
     pred = analyse_loop(setup).eigenvalues
     dom = np.abs(pred) >= min_modulus

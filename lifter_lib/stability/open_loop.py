@@ -297,9 +297,8 @@ def _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g,
     w = np.atleast_1d(np.asarray(omegas, dtype=float))
     require(w.ndim == 1 and w.size >= 1 and bool(np.all(np.isfinite(w) & (w > 0))),
             "crank speeds must be a 1-d array of positive finite numbers")
-    require_int("transient", transient, lo=0)
-    require_int("keep", keep, lo=2)
-    require_int("grid", grid, lo=1)
+    for name, n, lo in (("transient", transient, 0), ("keep", keep, 2), ("grid", grid, 1)):
+        require_int(name, n, lo=lo)
     m = w.size
     rh = np.asarray(release_height, dtype=float)
     th0 = np.asarray(lk.theta_bottom if theta0 is None else theta0, dtype=float)
@@ -359,21 +358,14 @@ def detect_period(apex: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
 
 def period1_interval(omega, period) -> tuple[float, float]:
     """The longest run of consecutive grid speeds with period 1: (first, last) [rad/s]."""
-    w, p = np.asarray(omega, dtype=float), np.asarray(period)
-    best, cur, start = (0, None), 0, None
-    for i, pi in enumerate(p):
-        if pi == 1:
-            if cur == 0:
-                start = i
-            cur += 1
-            if cur > best[0]:
-                best = (cur, (start, i))
-        else:
-            cur = 0
-    if best[1] is None:
+    w, best, run = np.asarray(omega, dtype=float), None, None
+    for i, pi in enumerate(np.asarray(period)):
+        run = None if pi != 1 else (run[0], i) if run else (i, i)
+        if run and (best is None or run[1] - run[0] > best[1] - best[0]):
+            best = run
+    if best is None:
         raise LifterError("no period-1 crank speed in this scan")
-    i0, i1 = best[1]
-    return float(w[i0]), float(w[i1])
+    return float(w[best[0]]), float(w[best[1]])
 
 
 def orbit_release(omega: float, e: float = 0.63, *, perturb: float = 0.02, linkage: Linkage | None = None,
