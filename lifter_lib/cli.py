@@ -24,6 +24,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _cmd_reproduce(args) -> int:
+    """The ``reproduce`` subcommand: every claim, as a table or JSON."""
     from .report import collect_claims, format_table
 
     claims = collect_claims()
@@ -35,10 +36,12 @@ def _cmd_reproduce(args) -> int:
 
 
 def _plural(n: int, word: str) -> str:
+    """``n word`` or ``n words``."""
     return f"{n} {word}{'s' if n != 1 else ''}"
 
 
 def _cmd_student_version(args) -> int:
+    """The ``student-version`` subcommand: one line per file written."""
     from .course.student import build_student_versions
 
     for w in build_student_versions(args.src, args.out, force=args.force, nbgrader=args.nbgrader):
@@ -112,6 +115,7 @@ def _headless() -> None:
 
 
 def _cmd_analyze(args) -> int:
+    """The ``analyze`` subcommand (Chapter 4); exit code 1 when no e was estimated."""
     from .output import figure_target, save_figure
     from .sound import analyze
 
@@ -140,7 +144,7 @@ def _cmd_analyze(args) -> int:
         print(_format_analysis(a))
         if plot is not None:
             print(f"plot written to {plot.written()}")
-    return 0 if a.ok else 1  # 1: analysed, but no e (not a bouncing ball, too few impacts)
+    return 0 if a.ok else 1
 
 
 # ----- Chapters 5-6: the lifting simulator ----------------------------------------------------
@@ -189,6 +193,7 @@ def _json_safe(x):
 
 
 def _cmd_simulate(args) -> int:
+    """The ``simulate`` subcommand: a preset run, as a table or JSON, and its plot."""
     from .output import figure_target, save_figure
     from .sim.presets import preset
     from .sim.simulator import simulate
@@ -226,17 +231,8 @@ def _cmd_book(args):
     print(f"wrote {build_book(args.out, force=args.force, binder=args.binder)}")
 
 
-def _add_book(sub) -> None:
-    """The ``book`` subcommand: the static HTML site of the executed chapters."""
-    b = sub.add_parser("book", help="build the static HTML site of the executed chapters (needs the book extra)")
-    b.add_argument("out", metavar="OUT", help="folder to write the site into (OUT/index.html)")
-    b.add_argument("--binder", metavar="OWNER/REPO", help="GitHub repository for the Binder links")
-    b.add_argument("--force", action="store_true", help="replace an earlier book build in OUT")
-    b.set_defaults(func=_cmd_book)
-
-
 def _build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``python -m lifter_lib`` (subcommands reproduce, student-version, analyze, simulate)."""
+    """The argument parser of ``python -m lifter_lib`` and its subcommands."""
     p = _Parser(prog="python -m lifter_lib",
                 description="The lifter course: receding horizon control for lifting a ping-pong ball.")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -283,7 +279,11 @@ def _build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--force", action="store_true", help="overwrite the --plot file")
     sim.set_defaults(func=_cmd_simulate)
 
-    _add_book(sub)
+    b = sub.add_parser("book", help="build the static HTML site of the executed chapters (needs the book extra)")
+    b.add_argument("out", metavar="OUT", help="folder to write the site into (OUT/index.html)")
+    b.add_argument("--binder", metavar="OWNER/REPO", help="GitHub repository for the Binder links")
+    b.add_argument("--force", action="store_true", help="replace an earlier book build in OUT")
+    b.set_defaults(func=_cmd_book)
     return p
 
 

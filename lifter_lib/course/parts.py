@@ -138,6 +138,7 @@ def _imports_and_solutions(nb):
 
 
 def _run(node, ns: dict, path: Path) -> None:
+    """Run one statement of the chapter at ``path`` in ``ns``."""
     exec(compile(ast.Module([node], []), str(path), "exec"), ns)  # noqa: S102 - the student's own chapter
 
 
@@ -240,6 +241,7 @@ class Parts:
             raise self._blame(key, f"in your lifter's run it raised {type(exc).__name__}: {exc}"[:300]) from None
 
     def _blame(self, key: str, why: str) -> PartNotReady:
+        """The course line naming the student's function behind simulate's keyword ``key``."""
         fn, exercise = self.names()[key]
         return PartNotReady("this chapter" if key == "plate" else _chapter_of(fn), exercise, fn, why)
 

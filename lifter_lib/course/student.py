@@ -186,6 +186,7 @@ def _check_destination(src: Path, out: Path, force: bool) -> None:
 
 
 def _file_id(p: Path) -> tuple[int, int] | None:
+    """(device, inode) of the file ``p``, or None if there is none."""
     try:
         return (st := os.stat(p)).st_dev, st.st_ino
     except OSError:

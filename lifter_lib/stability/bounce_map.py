@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..ball import Ball, G, impact
+from ..ball import Ball, impact
 from ..ball.flight import apex, flight, launch_speed
 from ..ball.hits import next_hit
 from ..control.controller1 import Controller1Params, Controller1State, Measurement, next_targets
@@ -35,8 +35,6 @@ class LoopSetup:
         The real restitution (Section 5: 0.63; Controller 1 believes ``c1.e`` = 0.65).
     c1 : Controller1Params, optional
         Controller 1's gains, gain units and nominal e (default: Section 5's).
-    g : float
-        Gravity [m/s^2] (the bounce map itself uses ``c1.g``).
     coast_alpha : float
         The pole [1/s] the crank coasts with after its target time (0: the ideal Controller 2's
         constant speed; the plant's 0.3 shows what the coast adds).
@@ -45,7 +43,6 @@ class LoopSetup:
     Hr: float = 0.25
     e_real: float = 0.63
     c1: object = None
-    g: float = G
     coast_alpha: float = 0.0
 
     def __post_init__(self):
@@ -57,7 +54,6 @@ class LoopSetup:
         Hr = require_finite("Hr", self.Hr)
         require(Hr > self.c1.Ypref, f"Hr = {Hr:g} m must be above Y_pref = {self.c1.Ypref:.4g} m")
         require(require_finite("coast_alpha", self.coast_alpha) >= 0, "coast_alpha must be >= 0")
-        require_positive("g", self.g)
 
 
 _MAX_FLIGHT = 30.0  #: the longest flight [s] the map follows (Section 5's last about 0.5 s)
