@@ -10,10 +10,7 @@ import numpy as np  # noqa: E402
 from lifter_lib import robustness  # noqa: E402
 from lifter_lib import stability as st  # noqa: E402
 from lifter_lib.plots import beyond as plots  # noqa: E402
-from lifter_lib.sim import (
-    batch,  # noqa: E402
-    preset,  # noqa: E402
-)
+from lifter_lib.sim import preset  # noqa: E402
 
 
 def test_plots_return_axes():
@@ -24,18 +21,15 @@ def test_plots_return_axes():
     m = robustness.success_map(preset("fig11", duration=2.0, hr=((0.0, 0.25),)), "e_error", [-0.02, 0.0],
                           "gain_scale", [0.5, 1.0])
     assert m.kept.shape == (2, 2)
-    assert plots.success_map(m) is not None
-    txt = plots.markdown_table([{"a": 1.0, "b": float("nan")}], ["a", "b"])
-    assert txt.splitlines()[2] == "| 1 | – |"
+    err = np.where(m.kept, 1e3 * np.abs(m.error), np.nan)
+    ax = plots.success_map(m.x, m.y, err, m.success, x_label="e error", label="|error| [mm]", vmax=50)
+    assert ax.get_xlabel() == "e error" and ax.collections[0].get_clim() == (0.0, 50.0)
     plt.close("all")
 
 
-def test_widgets_build_and_progress_bar_moves():
-    from lifter_lib.widgets.beyond import gains_app, progress_bar
+def test_gains_app_builds():
+    from lifter_lib.widgets.beyond import gains_app
 
     app = gains_app(duration=2.0)
-    assert len(app.children) == 2
-    bar, cb = progress_bar()
-    batch.simulate_batch([preset("fig11", duration=1.0)], progress=cb)
-    assert bar.value == bar.max and bar.bar_style == "success"
+    assert len(app.children) == 2 and app.result["collisions"] is not None
     plt.close("all")

@@ -385,12 +385,11 @@ def test_fig8_and_controller1_diagrams_carry_the_papers_symbols():
 
     from lifter_lib.plots import diagrams
 
-    ax = diagrams.fig8()
+    ax, ax2 = diagrams.fig8().axes
     text = " ".join(t.get_text() for t in ax.texts)
     for sym in ("Controller 1", "Controller 2", "$H_r$", "$T_{ref}(k+1)$", "$Y_{ref}(k+1)$", "$V_{ref}(k+1)$",
                 "$M_{ref}(k+1)$", "$V_{mref}(k+1)$", "$T(k)$", "$Y_p(k)$", "Eq. 1", "Eq. 9"):
         assert sym in text, sym
-    ax2 = diagrams.controller1_diagram()
     text = " ".join(t.get_text() for t in ax2.texts)
     for sym in ("Eq. 13", "Eq. 19", "Eq. 16", "Eq. 17", "Eq. 18", "Eq. 20", "Eq. 21", "$e_T(k)$", "$e_y(k)$",
                 "$Y_{pref}$", "z^{-1}", "K_p", "K_{iy}"):
@@ -410,10 +409,10 @@ def test_sensor_record_puts_each_quantity_on_its_own_axis():
 
 
 def test_the_animation_is_small_and_refuses_a_bad_window():
-    from lifter_lib.plots.animation import jshtml, lifting_animation
+    from lifter_lib.plots.animation import lifting_animation
 
     r = simulate(preset("fig11"))
-    html = jshtml(lifting_animation(r, 6.0, 7.0, fps=6, dpi=40))
+    html = lifting_animation(r, 6.0, 7.0, fps=6, dpi=40)
     assert "<script" in html and len(html) < 2_000_000 and html.count("data:image/png;base64") >= 6
     with pytest.raises(LifterError, match="window"):
         lifting_animation(r, 15.0, 20.0)

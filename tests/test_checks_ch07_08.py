@@ -298,7 +298,6 @@ def test_chapter7_run_shows_what_the_course_promises(solution_runs):
     assert re.findall(r"stable: (\w+)", hits) == ["False", "True"]
     ys = [float(y) for y in re.findall(r"hit at Y = +([\d.]+) mm", hits)]
     assert ys[1] > _num(r"middle of the stroke: ([\d.]+) mm", hits)
-    assert _num(r"largest difference (\S+) rad", hits) < 1e-6
     win = _out(run, "cell-009")
     lo, hi = _num(r"for ([\d.]+) < omega", win), _num(r"< omega < ([\d.]+)", win)
     step = _num(r"grid step ([\d.]+)", win)

@@ -180,12 +180,12 @@ def test_orbit_guess_leads_fsolve_to_the_fixed_point_of_analyse_loop():
         assert np.allclose(x, st_.analyse_loop(setup).fixed_point, atol=1e-9)
 
 
-def test_settle_map_plot_greys_the_runs_that_never_settle():
+def test_success_map_greys_the_runs_that_never_settle():
     import matplotlib
 
     matplotlib.use("Agg")
     from lifter_lib.plots import beyond
 
     b = np.array([[3.0, np.nan, 5.0], [np.nan, 2.0, 1.0]])
-    ax = beyond.settle_map([-0.1, 0.0, 0.1], [0.5, 1.0], b, x_label="e error", y_label="scale")
+    ax = beyond.success_map([-0.1, 0.0, 0.1], [0.5, 1.0], b, x_label="e error", y_label="scale")
     assert ax.get_xlabel() == "e error" and ax.collections[0].get_array().mask.sum() == 2

@@ -9,7 +9,8 @@ from .flight import (
            flight_time,
            launch_speed,
 )
+from .hits import next_hit
 from .impact import impact
 
 __all__ = ["G", "Ball", "apex", "desired_interval", "flight", "flight_time", "launch_speed",
-           "impact"]
+           "impact", "next_hit"]

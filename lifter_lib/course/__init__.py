@@ -3,7 +3,7 @@
 
 import os
 
-from .chapters import CHAPTERS, is_navigation_line, navigation, update_navigation
+from .chapters import CHAPTERS, DATA_DIR, is_navigation_line, navigation, update_navigation
 
 
 def under_test() -> bool:
@@ -17,4 +17,4 @@ def under_test() -> bool:
     return os.environ.get("LIFTER_UNDER_TEST") == "1"
 
 
-__all__ = ["CHAPTERS", "is_navigation_line", "navigation", "under_test", "update_navigation"]
+__all__ = ["CHAPTERS", "DATA_DIR", "is_navigation_line", "navigation", "under_test", "update_navigation"]

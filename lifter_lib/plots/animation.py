@@ -14,8 +14,9 @@ BALL_RADIUS = 0.020  #: the ping-pong ball (40 mm) [m]
 
 
 def lifting_animation(result, t_from: float, t_to: float, *, fps: float = 12.0, dpi: float = 50.0,
-                      title: str = ""):
-    """The machine lifting the ball from ``t_from`` to ``t_to``, at true scale, in real time (Sections 2.1, 5).
+                      title: str = "") -> str:
+    """The machine lifting the ball from ``t_from`` to ``t_to``, at true scale, in real time (Sections 2.1, 5):
+    a looping HTML animation with its frames embedded, for ``IPython.display.HTML``.
 
     Parameters
     ----------
@@ -32,8 +33,8 @@ def lifting_animation(result, t_from: float, t_to: float, *, fps: float = 12.0, 
 
     Returns
     -------
-    matplotlib.animation.FuncAnimation
-        Its figure is closed (so a notebook does not also show it as a still picture).
+    str
+        The HTML (at most 2 MB: a LifterError asks for fewer frames or a lower dpi otherwise).
     """
     _check_window(result, t_from, t_to, fps)
     lk, s = result.setup.linkage, result.setup
@@ -66,8 +67,11 @@ def lifting_animation(result, t_from: float, t_to: float, *, fps: float = 12.0, 
         return crank, rod, plate, target, ball_patch, label
 
     anim = FuncAnimation(fig, draw, frames=len(frames), interval=1000.0 / fps, blit=False)
-    plt.close(fig)
-    return anim
+    plt.close(fig)  # so that a notebook does not also show the figure as a still picture
+    html = anim.to_jshtml(default_mode="loop")
+    if len(html) >= 2_000_000:
+        raise LifterError(f"the animation's HTML is {len(html) / 1e6:.2f} MB; use fewer frames or a lower dpi")
+    return html
 
 
 def _static_scene(ax, lk) -> None:
@@ -88,25 +92,3 @@ def _check_window(result, t_from, t_to, fps):
     if not 0 < (t_to - t_from) * fps <= 2000:
         raise LifterError(f"the window gives {(t_to - t_from) * fps:.0f} frames at fps = {fps:g}; "
                           "it must give 1 to 2000: shorten it or lower fps")
-
-
-def jshtml(anim) -> str:
-    """``anim.to_jshtml()`` (frames embedded, looping); a LifterError if it would exceed 2 MB.
-
-    Parameters
-    ----------
-    anim : matplotlib.animation.FuncAnimation
-        From :func:`lifting_animation`.
-
-    Returns
-    -------
-    str
-        The HTML, for ``IPython.display.HTML``.
-    """
-    html = anim.to_jshtml(default_mode="loop")
-    if len(html) >= 2_000_000:
-        raise LifterError(f"the animation's HTML is {len(html) / 1e6:.2f} MB; use fewer frames or a lower dpi")
-    return html
-
-
-__all__ = ["jshtml", "lifting_animation"]

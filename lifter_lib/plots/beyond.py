@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -83,34 +81,6 @@ def eigenvalues(predicted, fitted=None, ax=None, title=""):
     return ax
 
 
-def spectral_radius_curve(scales, radii, ax=None, labels=("crank corrections", "plate corrections")):
-    """Spectral radius of the bounce map against a common scale factor on Section 5's gains.
-
-    Parameters
-    ----------
-    scales : array_like
-        Gain scale factors (1-d, > 0).
-    radii : sequence of array_like
-        One curve of spectral radii (> 0) per entry of ``labels``, each as long as ``scales``.
-    ax : matplotlib.axes.Axes, optional
-    labels : sequence of str
-        The curves' legend entries.
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
-    ax = _new_ax(ax, (8, 3.6))
-    for r, lab in zip(radii, labels, strict=False):
-        ax.semilogy(scales, r, label=lab)
-    ax.axhline(1.0, color="k", lw=1, ls="--")
-    ax.axvline(1.0, color="0.6", lw=1, ls=":")
-    ax.set_xlabel("gain scale (1 = Kp, Ki, Kpy, Kiy = 30, 3, 10, 5)")
-    ax.set_ylabel("largest |eigenvalue|")
-    ax.legend()
-    return ax
-
-
 def apex_sequences(collision_tables, labels, ax=None, hr=None):
     """Apex of each flight against its time, for several runs (Hr steps dashed if given).
 
@@ -140,107 +110,49 @@ def apex_sequences(collision_tables, labels, ax=None, hr=None):
     return ax
 
 
-def success_map(m, ax=None, x_label=None, y_label=None, vmax=0.05):
-    """A :class:`lifter_lib.robustness.MapResult`: |steady error| in colour, lost runs grey, the success
-    boundary (kept and |error| <= tol) as a black line.
-
-    Parameters
-    ----------
-    m : lifter_lib.robustness.MapResult
-        The success map.
-    ax : matplotlib.axes.Axes, optional
-    x_label, y_label : str, optional
-        Axis labels (default: the parameters' names).
-    vmax : float
-        The error at the top of the colour scale [m] (> 0).
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
-    ax = _new_ax(ax, (5.5, 4.2))
-    err = np.where(m.kept, np.abs(m.error), np.nan)
-    cmap = plt.get_cmap("viridis")
-    im = ax.pcolormesh(m.x, m.y, 1e3 * np.ma.masked_invalid(err), cmap=cmap, vmin=0, vmax=1e3 * vmax,
-                       shading="nearest")
-    ax.set_facecolor("0.8")
-    if m.x.size > 1 and m.y.size > 1 and m.success.any() and not m.success.all():
-        ax.contour(m.x, m.y, m.success.astype(float), levels=[0.5], colors="k", linewidths=1.2)
-    plt.colorbar(im, ax=ax, label="|steady apex error| [mm] (grey: ball lost)")
-    ax.set_xlabel(x_label or m.x_name)
-    ax.set_ylabel(y_label or m.y_name)
-    return ax
-
-
-def settle_map(x, y, bounces, ax=None, x_label=None, y_label=None):
-    """A success map of a settle measure: bounces to settle in colour, runs that never settle (or
-    lose the ball, NaN) grey, the edge of the settled region as a black line.
+def success_map(x, y, values, ok=None, ax=None, x_label=None, y_label=None, label="", cmap="viridis",
+                vmax=None):
+    """A success map: ``values`` in colour on the grid, NaN grey, and the edge of the region where
+    ``ok`` holds (default: where ``values`` is finite) as a black line.
 
     Parameters
     ----------
     x, y : array_like
         The grids (columns, rows).
-    bounces : array_like, shape (len(y), len(x))
-        Bounces to settle; NaN where the run never settles.
+    values : array_like, shape (len(y), len(x))
+        What the colour shows (bounces to settle, an error in mm, ...); NaN where the run is lost.
+    ok : array_like of bool, optional
+        The cells that succeed, same shape as ``values``.
     ax : matplotlib.axes.Axes, optional
     x_label, y_label : str, optional
+        The axis labels.
+    label : str
+        The colour bar's label.
+    cmap : str
+        The colour map.
+    vmax : float, optional
+        The value at the top of the colour scale.
 
     Returns
     -------
     matplotlib.axes.Axes
     """
-    x, y, b = (np.asarray(v, dtype=float) for v in (x, y, bounces))
+    x, y, v = (np.asarray(a, dtype=float) for a in (x, y, values))
+    ok = np.isfinite(v) if ok is None else np.asarray(ok, dtype=bool)
     ax = _new_ax(ax, (5.5, 4.2))
-    im = ax.pcolormesh(x, y, np.ma.masked_invalid(b), cmap="viridis_r", shading="nearest")
+    im = ax.pcolormesh(x, y, np.ma.masked_invalid(v), cmap=cmap, vmin=0 if vmax is not None else None,
+                       vmax=vmax, shading="nearest")
     ax.set_facecolor("0.8")
-    ok = np.isfinite(b)
     if x.size > 1 and y.size > 1 and ok.any() and not ok.all():
         ax.contour(x, y, ok.astype(float), levels=[0.5], colors="k", linewidths=1.2)
-    plt.colorbar(im, ax=ax, label="bounces to settle (grey: never, or ball lost)")
+    plt.colorbar(im, ax=ax, label=label)
     ax.set_xlabel(x_label or "x")
     ax.set_ylabel(y_label or "y")
     return ax
 
 
-def _fmt(v):
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "–"
-        return f"{v:.3g}"
-    return str(v)
-
-
-def markdown_table(rows, columns, headers=None) -> str:
-    """Rows (dicts) as a markdown table (for ``IPython.display.Markdown``).
-
-    Parameters
-    ----------
-    rows : sequence of dict
-        One dict per row, column -> value (a missing one is left empty).
-    columns : sequence of str
-        The keys shown, in order.
-    headers : sequence of str, optional
-        The column titles (default: ``columns``), as many as ``columns``.
-
-    Returns
-    -------
-    str
-    """
-    headers = columns if headers is None else headers
-    out = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    for r in rows:
-        out.append("| " + " | ".join(_fmt(r.get(c, "")) for c in columns) + " |")
-    return "\n".join(out)
-
-
 class GainsView(View):
-    """Chapter 7's gains view: the bounce map's eigenvalues beside the simulated apex sequence.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure to draw on.
-    """
+    """Chapter 7's gains view: the bounce map's eigenvalues beside the simulated apex sequence."""
 
     def __init__(self, fig):
         super().__init__(fig)
@@ -281,6 +193,3 @@ class GainsView(View):
         self.fit(self.ax_a, "y", 1e3 * c.apex, 1e3 * np.asarray(h_hr))
         return self.caption(result["caption"])
 
-
-__all__ = ["GainsView", "apex_sequences", "bifurcation", "eigenvalues", "markdown_table", "settle_map",
-           "spectral_radius_curve", "success_map"]

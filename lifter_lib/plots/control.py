@@ -54,21 +54,9 @@ _RUN_LABELS = {"speed": "speed y' [rad/s]", "angle": "angle y [rad]", "input": "
 
 
 class RunsView(View):
-    """Runs of the motor against time (Figs. 6-7), one panel per quantity, redrawn in place.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        Drawn on when ``axes`` is None.
-    labels : sequence of str
-        One legend entry per run, in the order of the runs.
-    quantities : sequence of {"speed", "angle", "input"}
-        Speed y' [rad/s], angle y [rad], input u [V] (held, as steps).
-    show_replans : bool
-        Dotted lines at every re-plan after the first, in the last panel.
-    axes : sequence of Axes, optional
-        One per quantity.
-    """
+    """Runs of the motor against time (Figs. 6-7), one panel per quantity ("speed", "angle", "input"),
+    one legend entry per run in ``labels``; dotted lines at the re-plans if ``show_replans``. It draws
+    on ``axes`` if given, else on ``fig``."""
 
     def __init__(self, fig, labels, quantities=("speed", "angle", "input"), show_replans=True,
                  axes=None):
@@ -167,5 +155,3 @@ def plot_runs(runs: dict, axes=None, quantities=("speed", "angle", "input"), sho
     view.update(runs)
     return fig, view.axes
 
-
-__all__ = ["RunsView", "plot_horizons", "plot_runs"]

@@ -44,17 +44,31 @@ def _arrow(ax, points, label="", where=0.5, offset=(0.0, 0.9), fontsize=9, ha="c
                 va="bottom", fontsize=fontsize)
 
 
-def fig8(ax=None):
-    """The control system for lifting the ball (the paper's Fig. 8), with the paper's symbols.
+def fig8(axes=None):
+    """The paper's Fig. 8 with its symbols: the control system for lifting the ball (top) and, below,
+    inside Controller 1: the feedforward (Eqs. 13, 19, 15) plus the PI loops (Eqs. 16-18) of Eqs. 20-21.
 
     Parameters
     ----------
-    ax : matplotlib.axes.Axes, optional
+    axes : pair of matplotlib.axes.Axes, optional
+        Where to draw the two diagrams (default: a new figure).
 
     Returns
     -------
-    matplotlib.axes.Axes
+    matplotlib.figure.Figure
     """
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(2, 1, figsize=(11, 9.8))
+        fig.subplots_adjust(left=0.01, right=0.99, top=0.96, bottom=0.01, hspace=0.08)
+    _loop(axes[0])
+    _controller1(axes[1])
+    return axes[0].figure
+
+
+def _loop(ax):
+    """The upper diagram of Fig. 8: the whole loop."""
     ax = _axes(ax, (11, 4.2))
     c1 = _box(ax, 14, 22, 16, 9, "Controller 1\nEqs. 10-21\n(e, $K_p, K_i, K_{py}, K_{iy}$)", "#fde9d9")
     inv = _box(ax, 40, 22, 13, 9, "Eq. 1 inverted\n$\\theta(Y_{ref})$, $dy/d\\theta$")
@@ -82,17 +96,8 @@ def fig8(ax=None):
     return ax
 
 
-def controller1_diagram(ax=None):
-    """Inside Controller 1: the feedforward (Eqs. 13, 19, 15) plus the PI loops (Eqs. 16-18) of Eqs. 20-21.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes, optional
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
+def _controller1(ax):
+    """The lower diagram of Fig. 8: Controller 1 inside."""
     ax = _axes(ax, (11, 5.6))
     mem = _box(ax, 36, 47, 44, 5.5, "memory $z^{-1}$ (the state): $t(k-1)$, $Y_p(k-1)$, $\\sum e_T$, $\\sum e_y$",
                "#eeeeee", fontsize=8)
@@ -134,5 +139,3 @@ def controller1_diagram(ax=None):
     ax.set_title("Inside Controller 1 at hit k: feedforward (top) plus the time and height PI loops", fontsize=10)
     return ax
 
-
-__all__ = ["fig8", "controller1_diagram"]

@@ -80,16 +80,9 @@ def plot_peaks(result, ax=None):
 
 
 class RunView(View):
-    """One lifting run in three stacked panels (Figs. 9-11): heights, peaks, hit heights.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-    controller : {"controller1", "open"}
-        Controller 1 runs also show Hr, Y_pref and the height targets.
-    ``update(result)`` takes a :class:`lifter_lib.sim.simulator.SimResult` or a
-    ``(result, title)`` pair; the caption is the title, or the number of hits and the status.
-    """
+    """One lifting run in three stacked panels (Figs. 9-11): heights, peaks, hit heights; a
+    ``"controller1"`` run also shows Hr, Y_pref and the height targets. ``update`` takes a SimResult
+    or a ``(result, title)`` pair; the caption is the title, or the number of hits and the status."""
 
     def __init__(self, fig, controller: str = "controller1"):
         super().__init__(fig)
@@ -165,32 +158,3 @@ def plot_run(result, title=None):
     fig = plt.figure(figsize=(9, 8))
     RunView(fig, result.setup.controller).update((result, title))
     return fig
-
-
-def plot_peak_vs_speed(speeds, peaks, spreads, ax=None, tol=1e-3):
-    """Settled peak height against constant crank speed; open markers where it did not settle.
-
-    Parameters
-    ----------
-    speeds, peaks, spreads : array_like
-        Crank speeds [rad/s], settled peak heights [m] and their spreads [m], of equal lengths.
-    ax : matplotlib.axes.Axes, optional
-    tol : float
-        The spread below which a peak counts as settled [m] (> 0).
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
-    speeds, peaks, spreads = (np.asarray(v, dtype=float) for v in (speeds, peaks, spreads))
-    ax = _new_ax(ax, (9, 3.2))
-    ok = spreads < tol
-    ax.plot(speeds[ok], peaks[ok], "o", label=f"settled (spread < {tol * 1e3:g} mm)")
-    ax.plot(speeds[~ok], peaks[~ok], "o", mfc="none", label="not settled (mean of last peaks)")
-    ax.set_xlabel("crank speed [rad/s]")
-    ax.set_ylabel("peak height [m]")
-    ax.legend(fontsize=8)
-    return ax
-
-
-__all__ = ["RunView", "plot_peak_vs_speed", "plot_peaks", "plot_run", "plot_trajectories"]

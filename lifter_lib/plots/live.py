@@ -14,20 +14,8 @@ from matplotlib.figure import Figure
 
 
 def new_figure(figsize=(8.0, 3.6), dpi: float = 100) -> Figure:
-    """A matplotlib Figure outside pyplot (never shown or closed by the inline backend).
-
-    Parameters
-    ----------
-    figsize : (float, float)
-        Width and height [inch].
-    dpi : float
-        Pixels per inch of the rendered picture.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        With an Agg canvas attached.
-    """
+    """A matplotlib Figure of ``figsize`` [inch] with an Agg canvas, outside pyplot (never shown or
+    closed by the inline backend)."""
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
     return fig
@@ -106,18 +94,7 @@ class View:
         return True
 
     def update(self, result):
-        """Change the dynamic artists to show ``result`` (the base view draws nothing).
-
-        Parameters
-        ----------
-        result : object
-            What the view draws (each subclass says what).
-
-        Returns
-        -------
-        str or None
-            The caption, or None.
-        """
+        """Change the dynamic artists to show ``result``; return the caption (the base view draws nothing)."""
         return None
 
 
@@ -167,5 +144,3 @@ class LiveFigure:
         """:meth:`render`, encoded as PNG."""
         return png_of(self.render())
 
-
-__all__ = ["new_figure"]

@@ -1,5 +1,5 @@
-"""Plots of the slider-crank (Chapter 1): Eq. 1 over a revolution and the mechanism itself
-(static helpers, and :class:`MechanismView` for the slider view)."""
+"""Plots of the slider-crank (Chapter 1): Eq. 1 over a revolution, and the mechanism beside it in
+:class:`MechanismView`, the slider view."""
 
 from __future__ import annotations
 
@@ -48,51 +48,8 @@ def height_and_slope(linkage: Linkage | None = None, ax=None):
     return ax, ax2
 
 
-def mechanism(linkage: Linkage | None = None, theta: float = 0.0, ax=None):
-    """Draw shaft, crank, connecting rod, guide and plate at crank angle ``theta`` [rad] (Eq. 1).
-
-    Parameters
-    ----------
-    linkage : Linkage, optional
-        The slider-crank (default: the paper's).
-    theta : float
-        Crank angle [rad].
-    ax : matplotlib.axes.Axes, optional
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
-    k = linkage or Linkage()
-    ax = _new_ax(ax, (4.5, 5))
-    (ox, oy), (px, py), (qx, qy) = k.joints(theta)
-    circle = np.linspace(0, 2 * np.pi, 100)
-    ax.plot(k.L1 * np.cos(circle), k.L1 * np.sin(circle), ":", color="0.6", lw=0.8)
-    ax.plot([k.L, k.L], [k.y_min - 0.02, k.y_max + 0.02], color="0.5", lw=6, alpha=0.3, label="guide")
-    ax.plot([ox, px], [oy, py], "-o", color="C0", lw=3, label=f"crank L1 = {k.L1:g} m")
-    ax.plot([px, qx], [py, qy], "-o", color="C2", lw=2, label=f"rod L2 = {k.L2:g} m")
-    ax.plot([k.L - 0.03, k.L + 0.03], [qy, qy], color="C3", lw=5, label="plate")
-    for yy in (k.y_min, k.y_max):
-        ax.axhline(yy, color="C3", lw=0.6, ls="--")
-    ax.plot(0, 0, "ks", ms=8)
-    ax.set_aspect("equal")
-    ax.set_xlim(-0.04, k.L + 0.05)
-    ax.set_ylim(-0.04, k.y_max + 0.03)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("height above the motor shaft [m]")
-    ax.set_title(f"θ = {np.degrees(theta):.0f}°,  Y = {1e3 * k.displacement(theta):.1f} mm above lowest")
-    ax.legend(loc="upper left", fontsize=7)
-    return ax
-
-
 class MechanismView(View):
-    """The mechanism at one crank angle beside Y(θ) and its slope over a revolution (Chapter 1, Eq. 1).
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure to draw on.
-    """
+    """The mechanism at one crank angle beside Y(θ) and its slope over a revolution (Chapter 1, Eq. 1)."""
 
     def __init__(self, fig):
         super().__init__(fig)
@@ -162,5 +119,3 @@ class MechanismView(View):
         return self.caption(f"θ = {np.degrees(theta):.0f}°: plate Y = {Y_now:.1f} mm above its lowest point "
                             f"(L1 = {k.L1:g} m, L2 = {k.L2:g} m)")
 
-
-__all__ = ["MechanismView", "height_and_slope", "mechanism"]

@@ -43,5 +43,3 @@ def sensor_record(result, axes=None, t_range=None):
         bottom.set_xlim(*t_range)
     return top, bottom
 
-
-__all__ = ["sensor_record"]

@@ -8,6 +8,7 @@ from .bounce_map import (
     bounce_map,
     controller1_eigenvalues,
     decoupled_eigenvalues,
+    ideal_crank,
     loop_gains,
     loop_polynomials,
     orbit_guess,
@@ -28,6 +29,6 @@ from .open_loop import (
 )
 
 __all__ = ["LoopAnalysis", "LoopSetup", "OpenLoopScan", "analyse_loop", "bounce_map", "controller1_eigenvalues",
-           "crank_period1", "crank_window", "decoupled_eigenvalues", "detect_period", "holmes_window",
+           "crank_period1", "crank_window", "decoupled_eigenvalues", "detect_period", "holmes_window", "ideal_crank",
            "impact_jacobian", "loop_gains", "loop_polynomials", "map_vs_simulator", "open_loop_apexes",
            "orbit_guess", "orbit_release", "period1_interval", "schaal_atkeson_bounds", "sinusoid_window_speed"]

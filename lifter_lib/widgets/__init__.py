@@ -26,13 +26,7 @@ STYLE = {"description_width": "initial"}
 
 
 def show(fig) -> None:
-    """Display ``fig`` in the current output area as one PNG, then close it.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure (closed afterwards).
-    """
+    """Display ``fig`` in the current output area as one PNG, then close it."""
     from IPython.display import Image, display
 
     buf = io.BytesIO()
@@ -43,25 +37,8 @@ def show(fig) -> None:
 
 def slider(value, lo, hi, step, label, *, continuous: bool = False, fmt: str | None = None,
            width: str = "420px"):
-    """A labelled slider: an IntSlider when value, bounds and step are all ints, else a FloatSlider.
-
-    Parameters
-    ----------
-    value, lo, hi, step : int or float
-        Start value, bounds and step (in the unit of the label).
-    label : str
-        The description, with its unit in brackets, e.g. ``"T, horizon [s]"``.
-    continuous : bool
-        Redraw while dragging (for cheap views) instead of on release.
-    fmt : str, optional
-        ``readout_format`` (e.g. ``".3f"``).
-    width : str
-        CSS width of the whole slider.
-
-    Returns
-    -------
-    ipywidgets.IntSlider or ipywidgets.FloatSlider
-    """
+    """A slider labelled ``label`` (unit in brackets): an IntSlider when value, bounds and step are all
+    ints, else a FloatSlider; ``continuous`` redraws while dragging, ``fmt`` is its readout format."""
     ints = all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in (value, lo, hi, step))
     value, lo, hi, step = (int(v) if ints else float(v) for v in (value, lo, hi, step))
     kw = dict(value=value, min=lo, max=hi, step=step, description=label,
@@ -203,4 +180,14 @@ class LiveApp(W.VBox):
         self._displayed = True
 
 
-__all__ = ["show", "slider"]
+
+# the public apps, imported last: their modules import LiveApp, slider and STYLE from here
+from .acoustics import analyze_and_show, detector_explorer, summary, upload_app  # noqa: E402
+from .beyond import gains_app  # noqa: E402
+from .control import division_app, open_loop_app, rhc_app  # noqa: E402
+from .lifting import lifting_app, open_control_app  # noqa: E402
+from .machine import mechanism_app  # noqa: E402
+from .recorder import record_app  # noqa: E402
+
+__all__ = ["analyze_and_show", "detector_explorer", "division_app", "gains_app", "lifting_app", "mechanism_app",
+           "open_control_app", "open_loop_app", "record_app", "rhc_app", "summary", "upload_app"]

@@ -1,4 +1,4 @@
-"""Interactive views of Chapter 7: Controller 1's eigenvalues against its gains, and a progress bar."""
+"""Interactive view of Chapter 7: Controller 1's eigenvalues against its gains."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import ipywidgets as W
 
 from ..errors import LifterError
 from ..plots.live import new_figure
-from . import STYLE, LiveApp, slider
+from . import LiveApp, slider
 
 
 def _gains_result(Kp, Ki, Kpy, Kiy, e_real, gain_units, *, duration=16.0, simulate=None, analyse=None) -> dict:
@@ -70,30 +70,3 @@ def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp
     return LiveApp(compute, GainsView(new_figure((11, 4))), controls,
                    rows=[["Kp", "Ki", "Kpy"], ["Kiy", "e_real", "gain_units"]],
                    failure="Cannot simulate", user_code=simulate is not None or analyse is not None)
-
-
-def progress_bar(description: str = "runs"):
-    """An ipywidgets progress bar and the callback that moves it: ``bar, cb = progress_bar()``;
-    pass ``progress=cb`` to :func:`lifter_lib.sim.batch.simulate_batch` (or ``success_map``).
-
-    Parameters
-    ----------
-    description : str
-        The bar's label.
-
-    Returns
-    -------
-    (ipywidgets.IntProgress, callable)
-        The bar and ``cb(done, total)``, which moves it.
-    """
-    bar = W.IntProgress(value=0, min=0, max=100, description=description, style=STYLE)
-
-    def cb(done, total):
-        bar.max = max(int(total), 1)
-        bar.value = int(done)
-        bar.bar_style = "success" if done >= total else ""
-
-    return bar, cb
-
-
-__all__ = ["gains_app", "progress_bar"]

@@ -147,5 +147,3 @@ def open_loop_app(*, open_loop=None) -> LiveApp:
     view = RunsView(new_figure((7, 7.2)), ["plant α = 0 (the model)", "plant with the slider's α"])
     return LiveApp(lambda **v: open_loop_runs(**v, open_loop=open_loop), view, controls, user_code=user)
 
-
-__all__ = ["division_app", "open_loop_app", "rhc_app"]

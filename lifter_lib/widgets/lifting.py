@@ -88,5 +88,3 @@ def open_control_app(*, simulate=None) -> LiveApp:
     return LiveApp(compute, RunView(new_figure((9, 8)), "open"), controls, failure="Cannot simulate",
                    user_code=user)
 
-
-__all__ = ["lifting_app", "open_control_app"]

@@ -61,5 +61,3 @@ def mechanism_app(linkage: Linkage | None = None, *, height=None) -> LiveApp:
                    MechanismView(new_figure((10, 4.2))), controls, rows=[["theta_deg", "L2"]],
                    failure="Cannot draw", user_code=height is not None)
 
-
-__all__ = ["mechanism_app"]
