@@ -94,7 +94,18 @@ class View:
         return True
 
     def update(self, result):
-        """Change the dynamic artists to show ``result``; return the caption (the base view draws nothing)."""
+        """Change the dynamic artists to show ``result`` (the base view draws nothing).
+
+        Parameters
+        ----------
+        result : object
+            What the view draws (each subclass says what).
+
+        Returns
+        -------
+        str or None
+            The caption, or None.
+        """
         return None
 
 
