@@ -14,20 +14,8 @@ from matplotlib.figure import Figure
 
 
 def new_figure(figsize=(8.0, 3.6), dpi: float = 100) -> Figure:
-    """A matplotlib Figure outside pyplot (never shown or closed by the inline backend).
-
-    Parameters
-    ----------
-    figsize : (float, float)
-        Width and height [inch].
-    dpi : float
-        Pixels per inch of the rendered picture.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        With an Agg canvas attached.
-    """
+    """A matplotlib Figure of ``figsize`` [inch] with an Agg canvas, outside pyplot (never shown or
+    closed by the inline backend)."""
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
     return fig
@@ -167,5 +155,3 @@ class LiveFigure:
         """:meth:`render`, encoded as PNG."""
         return png_of(self.render())
 
-
-__all__ = ["new_figure"]

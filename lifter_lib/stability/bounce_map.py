@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..ball import Ball, impact
-from ..ball.flight import apex, flight, launch_speed
+from ..ball.flight import flight, launch_speed
 from ..ball.hits import next_hit
 from ..control.controller1 import Controller1Params, Controller1State, Measurement, next_targets
 from ..control.min_energy import coefficients, plan_state
@@ -299,7 +299,7 @@ def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 
     lk = setup.c1.linkage
     Y = float(lk.displacement(x[0]))
     vba = impact(float(lk.dheight(x[0])) * x[1], x[2], setup.e_real)
-    return LoopAnalysis(x[keep], J, _by_magnitude(np.linalg.eigvals(J)), tuple(STATE_NAMES[i] for i in keep), float(apex(Y, vba, setup.c1.g)), Y)
+    return LoopAnalysis(x[keep], J, _by_magnitude(np.linalg.eigvals(J)), tuple(STATE_NAMES[i] for i in keep), float(Ball(g=setup.c1.g).apex(Y, vba)), Y)
 
 
 def controller1_eigenvalues(Kp: float, Ki: float, Kpy: float, Kiy: float, *, gain_units: str = "crank",
