@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ball import Ball, G, impact
-from ..ball.flight import apex as flight_apex
 from ..ball.flight import flight
 from ..ball.hits import next_hits
 from ..errors import LifterError, require, require_finite, require_int, require_positive
@@ -149,7 +148,7 @@ def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | 
         v = g * T / 2.0
         Y = float(lk.displacement(th))
         out.append(Period1Orbit(omega, int(n), float(th), Y, float(lk.dheight(th)) * omega, A, v,
-                                float(flight_apex(Y, v, g)), lam, bool(np.max(np.abs(lam)) < 1.0)))
+                                Ball(g=g).apex(Y, v), lam, bool(np.max(np.abs(lam)) < 1.0)))
     return out
 
 
@@ -281,7 +280,7 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
         tb[idx], hb[idx], vb[idx] = tc, Yc, vout
         if k >= transient:
             good = idx[~stuck]
-            apex[good, k - transient] = flight_apex(Yc[~stuck], vout[~stuck], g)
+            apex[good, k - transient] = Ball(g=g).apex(Yc[~stuck], vout[~stuck])
             times[good, k - transient] = tc[~stuck]
     apex[~alive] = np.nan
     return OpenLoopScan(w, apex, times, detect_period(apex), float(e), int(transient))
@@ -382,7 +381,7 @@ def orbit_release(omega: float, e: float = 0.63, *, perturb: float = 0.02, linka
     else:
         th = lk.theta_fastest
         Y = float(lk.displacement(th))
-        top = float(flight_apex(Y, g * math.pi / omega, g))
+        top = Ball(g=g).apex(Y, g * math.pi / omega)
     h = Y + (top - Y) * (1.0 + perturb)
     t_fall = math.sqrt(2 * (h - Y) / g)
     return h, th - omega * t_fall
