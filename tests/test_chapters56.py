@@ -314,7 +314,7 @@ def test_decoupled_loop_roots_match_the_bounce_map_eigenvalues(units, Hr):
 def test_a_correction_at_hit_k_first_shows_in_the_interval_that_ends_at_hit_k_plus_2():
     """The delay itself, on the bounce map: a change of the time loop's correction made at hit k
     moves the crank speed at hit k+1 and the interval T(k+2), and the interval T(k+1) barely."""
-    from lifter_lib.stability import bounce_map
+    from lifter_lib.stability.bounce_map import bounce_map
 
     setup = LoopSetup(Hr=0.25, e_real=0.63, c1=preset("fig11").c1)
     x = analyse_loop(setup).fixed_point  # all six states (both integral gains are non-zero)

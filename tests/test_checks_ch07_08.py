@@ -20,7 +20,7 @@ from lifter_lib.ball.hits import next_hit
 from lifter_lib.control.controller1 import Controller1State, Measurement, next_targets
 from lifter_lib.course import checks
 from lifter_lib.course.checks import _student, ch07, ch08
-from lifter_lib.stability.bounce_map import ideal_crank
+from lifter_lib.stability.bounce_map import bounce_map, ideal_crank
 
 
 def jacobian(f, x, h=1e-6):
@@ -96,7 +96,7 @@ def bounce_map_other(x, setup):
 
 
 def loop_eigenvalues(setup):
-    f = lambda x: st.bounce_map(x, setup)  # noqa: E731
+    f = lambda x: bounce_map(x, setup)  # noqa: E731
     x = fsolve(lambda x: f(x) - x, st.orbit_guess(setup), xtol=1e-12)
     lam = np.linalg.eigvals(jacobian(f, x))
     return lam[np.argsort(-np.abs(lam))]
@@ -106,9 +106,9 @@ def loop_eigenvalues_other(setup):
     """Written differently: iterate the map, polish with scipy's root, eigenvalues unsorted."""
     x = st.orbit_guess(setup)
     for _ in range(10):
-        x = st.bounce_map(x, setup)
-    x = root(lambda z: st.bounce_map(z, setup) - z, x, tol=1e-13).x
-    return np.linalg.eig(jacobian_rows(lambda z: st.bounce_map(z, setup), x, 1e-7))[0]
+        x = bounce_map(x, setup)
+    x = root(lambda z: bounce_map(z, setup) - z, x, tol=1e-13).x
+    return np.linalg.eig(jacobian_rows(lambda z: bounce_map(z, setup), x, 1e-7))[0]
 
 
 def time_loop(gT, Kp, Ki, dt):
@@ -204,11 +204,11 @@ def test_jacobian_check_names_the_slips(wrong, words):
 
 def test_loop_eigenvalue_check_names_the_slips():
     at_guess = checks.ex7_loop_eigenvalues(
-        lambda s: np.linalg.eigvals(jacobian(lambda x: st.bounce_map(x, s), st.orbit_guess(s))))
+        lambda s: np.linalg.eigvals(jacobian(lambda x: bounce_map(x, s), st.orbit_guess(s))))
     assert not at_guess and "starting guess" in at_guess.message
 
     def residual(s):
-        F = lambda x: st.bounce_map(x, s) - x  # noqa: E731
+        F = lambda x: bounce_map(x, s) - x  # noqa: E731
         return np.linalg.eigvals(jacobian(F, fsolve(F, st.orbit_guess(s), xtol=1e-12)))
 
     res = checks.ex7_loop_eigenvalues(residual)

@@ -10,14 +10,16 @@ from lifter_lib import LifterError, Linkage
 from lifter_lib import stability as st
 from lifter_lib.control.controller1 import Controller1Params
 from lifter_lib.sim import preset, simulate
+from lifter_lib.stability.bounce_map import controller1_eigenvalues, decoupled_eigenvalues
 from lifter_lib.stability.fits import _fit_linear_map, _states_from_hits
+from lifter_lib.stability.open_loop import crank_period1, schaal_atkeson_bounds
 
 LK = Linkage()
 G = 9.81
 
 
 def test_schaal_atkeson_and_holmes_numbers():
-    lo, hi = st.schaal_atkeson_bounds(0.65)
+    lo, hi = schaal_atkeson_bounds(0.65)
     assert hi == 0.0
     assert lo == pytest.approx(-2 * G * (1 + 0.65**2) / 1.65**2, rel=1e-14)
     assert lo == pytest.approx(-10.25, abs=0.01)  # docs/paper-notes.md: about -10.25 m/s^2
@@ -32,7 +34,7 @@ def test_impact_jacobian_area_and_trace(A):
     assert np.linalg.det(J) == pytest.approx(e * e, rel=1e-12)
     assert np.trace(J) == pytest.approx(1 + e * e + (1 + e) ** 2 * A / G, rel=1e-12)
     lam = np.abs(np.linalg.eigvals(J))
-    lo, hi = st.schaal_atkeson_bounds(e)
+    lo, hi = schaal_atkeson_bounds(e)
     assert (np.max(lam) < 1) == (lo < A < hi)
 
 
@@ -52,7 +54,7 @@ def _impact_step(t, v, omega, e, th0=0.0):
 
 def test_crank_period1_eigenvalues_match_a_finite_difference_impact_map():
     e, w = 0.63, 19.0
-    orbits = st.crank_period1(w, e)
+    orbits = crank_period1(w, e)
     assert len(orbits) == 2
     o = orbits[1]
     assert o.stable and not orbits[0].stable
@@ -73,12 +75,12 @@ def test_crank_period1_eigenvalues_match_a_finite_difference_impact_map():
 def test_crank_window_ends_are_where_eigenvalues_leave_the_unit_circle():
     w_lo, w_hi = st.crank_window(0.63)
     assert 15.5 < w_lo < w_hi < 22
-    assert st.crank_period1(w_lo - 0.01, 0.63) == []
-    assert st.crank_period1(w_lo + 0.01, 0.63)[-1].stable
-    assert st.crank_period1(w_hi - 0.01, 0.63)[-1].stable
-    hi = st.crank_period1(w_hi + 0.01, 0.63)[-1]
+    assert crank_period1(w_lo - 0.01, 0.63) == []
+    assert crank_period1(w_lo + 0.01, 0.63)[-1].stable
+    assert crank_period1(w_hi - 0.01, 0.63)[-1].stable
+    hi = crank_period1(w_hi + 0.01, 0.63)[-1]
     assert not hi.stable and np.min(hi.eigenvalues.real) < -1
-    assert hi.plate_accel < st.schaal_atkeson_bounds(0.63)[0]
+    assert hi.plate_accel < schaal_atkeson_bounds(0.63)[0]
 
 
 def test_impact_map_reproduces_the_simulators_open_loop_hits():
@@ -103,7 +105,7 @@ def test_simulated_window_matches_the_predicted_one():
 
 def test_bad_inputs_raise():
     with pytest.raises(LifterError):
-        st.crank_period1(-1.0)
+        crank_period1(-1.0)
     with pytest.raises(LifterError):
         st.holmes_window(1.0)
     with pytest.raises(LifterError):
@@ -119,8 +121,8 @@ def test_fixed_point_reaches_Hr_with_both_integrators():
 
 
 def test_section5_gains_diverge_as_plate_corrections_and_converge_as_crank_corrections():
-    crank = st.controller1_eigenvalues(30, 3, 10, 5, gain_units="crank")
-    plate = st.controller1_eigenvalues(30, 3, 10, 5, gain_units="plate")
+    crank = controller1_eigenvalues(30, 3, 10, 5, gain_units="crank")
+    plate = controller1_eigenvalues(30, 3, 10, 5, gain_units="plate")
     assert np.max(np.abs(crank)) < 1 < np.max(np.abs(plate))
     lg = st.loop_gains(st.LoopSetup(c1=Controller1Params(gain_units="plate")))
     assert 30 * lg.time == pytest.approx(10, rel=0.05)  # docs/paper-notes.md: about 10
@@ -132,7 +134,7 @@ def test_section5_gains_diverge_as_plate_corrections_and_converge_as_crank_corre
 def test_decoupled_approximation_is_close_to_the_full_map(units):
     s = st.LoopSetup(c1=Controller1Params(gain_units=units))
     full = np.abs(st.analyse_loop(s).eigenvalues)[:3]
-    approx = np.abs(st.decoupled_eigenvalues(s))[:3]
+    approx = np.abs(decoupled_eigenvalues(s))[:3]
     assert np.allclose(full, approx, rtol=0.1)
 
 
@@ -174,9 +176,10 @@ def test_orbit_guess_leads_fsolve_to_the_fixed_point_of_analyse_loop():
     from scipy.optimize import fsolve
 
     from lifter_lib import stability as st_
+    from lifter_lib.stability.bounce_map import bounce_map
 
     for setup in (st_.LoopSetup(), st_.LoopSetup(Hr=0.4, e_real=0.6)):
-        x = fsolve(lambda z, s=setup: st_.bounce_map(z, s) - z, st_.orbit_guess(setup), xtol=1e-12)
+        x = fsolve(lambda z, s=setup: bounce_map(z, s) - z, st_.orbit_guess(setup), xtol=1e-12)
         assert np.allclose(x, st_.analyse_loop(setup).fixed_point, atol=1e-9)
 
 
