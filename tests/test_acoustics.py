@@ -554,7 +554,8 @@ def test_widgets_upload_path_and_bad_file(capsys):
 def test_notebook_is_clean_and_navigates():
     import nbformat
 
-    from lifter_lib.course import CHAPTERS, navigation
+    from lifter_lib.course import CHAPTERS
+    from lifter_lib.course.chapters import navigation
 
     name = "04-listening-to-the-ball.ipynb"
     assert name in [c[0] for c in CHAPTERS]

@@ -6,20 +6,21 @@ import pytest
 
 from lifter_lib import course
 from lifter_lib.course import checks
+from lifter_lib.course.chapters import navigation
 from lifter_lib.machine.linkage import Linkage
 
 
 def test_navigation_links_neighbours():
     names = [c[0] for c in course.CHAPTERS]
     for i, name in enumerate(names):
-        nav = course.navigation(name)
+        nav = navigation(name)
         assert "[Contents](00-start-here.ipynb)" in nav
         if i > 0:
             assert f"({names[i - 1]})" in nav.split("|")[0]
         if i + 1 < len(names):
             assert f"({names[i + 1]})" in nav.split("|")[2]
     with pytest.raises(ValueError):
-        course.navigation("99-missing.ipynb")
+        navigation("99-missing.ipynb")
 
 
 def test_chapter1_checks_accept_right_and_reject_wrong():

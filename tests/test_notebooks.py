@@ -8,6 +8,7 @@ import pytest
 from instructor_support import student_errors
 
 from lifter_lib import course
+from lifter_lib.course.chapters import navigation
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 FILES = sorted(NOTEBOOKS.glob("*.ipynb"))
@@ -33,7 +34,7 @@ def test_committed_without_outputs_counts_or_widget_state(path):
 def test_navigation_line_is_generated(path):
     nb = nbformat.read(path, as_version=4)
     assert nb.cells[-1].cell_type == "markdown"
-    assert nb.cells[-1].source == course.navigation(path.name)
+    assert nb.cells[-1].source == navigation(path.name)
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)

@@ -6,7 +6,7 @@ with ``lifter_lib.course.parts.load()``.
 
 import os
 
-from .chapters import CHAPTERS, DATA_DIR, navigation, update_navigation
+from .chapters import CHAPTERS, DATA_DIR
 
 
 def under_test() -> bool:
@@ -20,4 +20,4 @@ def under_test() -> bool:
     return os.environ.get("LIFTER_UNDER_TEST") == "1"
 
 
-__all__ = ["CHAPTERS", "DATA_DIR", "navigation", "under_test", "update_navigation"]
+__all__ = ["CHAPTERS", "DATA_DIR", "under_test"]

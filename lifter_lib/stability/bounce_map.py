@@ -122,8 +122,22 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
 
 
 def ideal_crank(theta: float, omega: float, targets, coast_alpha: float = 0.0):
-    """The crank under an ideal Controller 2: the plan (Eqs. 7-8) to the targets, then a coast with
-    pole ``coast_alpha``; returns ``crank(tau) -> (angle, speed)``, tau the time since the hit."""
+    """The crank under an ideal Controller 2: the plan (Eqs. 7-8) to the targets, then a coast.
+
+    Parameters
+    ----------
+    theta, omega : float
+        Crank angle [rad] and speed [rad/s] at the hit.
+    targets : Targets
+        Controller 1's targets for the next hit (``T_ref``, ``M_ref``, ``Vm_ref``).
+    coast_alpha : float
+        Motor pole [1/s] of the coast after ``T_ref`` (0: constant speed).
+
+    Returns
+    -------
+    callable
+        ``crank(tau) -> (angle, speed)``, tau [s] the time since the hit.
+    """
     Tr, M, Vm = targets.T_ref, float(targets.M_ref), float(targets.Vm_ref)
     C1, C2 = (float(c) for c in coefficients(theta, omega, M, Vm, Tr, 1.0))
 
@@ -184,7 +198,18 @@ def _reduced(setup: LoopSetup):
 
 
 def orbit_guess(setup: LoopSetup) -> np.ndarray:
-    """The drag-free period-1 orbit at Hr: a starting state for the fixed point of :func:`bounce_map`."""
+    """The drag-free period-1 orbit at Hr: a starting state for the fixed point of the bounce map.
+
+    Parameters
+    ----------
+    setup : LoopSetup
+        Hr, the real e and Controller 1's parameters.
+
+    Returns
+    -------
+    ndarray
+        The state (crank angle, crank speed, ball speed, interval, and the two integral sums).
+    """
     p = setup.c1
     lk = p.linkage
     g = p.g

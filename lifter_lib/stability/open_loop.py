@@ -60,8 +60,22 @@ def schaal_atkeson_bounds(e: float, g: float = G) -> tuple[float, float]:
 
 
 def impact_jacobian(e: float, plate_accel, g: float = G) -> np.ndarray:
-    """Jacobian of the impact map (hit time, outgoing speed) about a period-1 orbit (Eq. 13), for the
-    plate acceleration ``plate_accel`` at the hit (broadcast: shape (..., 2, 2))."""
+    """Jacobian of the impact map (hit time, outgoing speed) about a period-1 orbit (Eq. 13).
+
+    Parameters
+    ----------
+    e : float
+        Restitution coefficient.
+    plate_accel : float or array_like
+        Plate acceleration [m/s^2] at the hit.
+    g : float
+        Gravity [m/s^2].
+
+    Returns
+    -------
+    ndarray
+        Shape ``plate_accel.shape + (2, 2)``.
+    """
     A = np.asarray(plate_accel, dtype=float)
     c = (1.0 + e) / g
     J = np.empty(A.shape + (2, 2))
@@ -369,8 +383,26 @@ def period1_interval(omega, period) -> tuple[float, float]:
 
 def orbit_release(omega: float, e: float = 0.63, *, perturb: float = 0.02, linkage: Linkage | None = None,
                   g: float = G) -> tuple[float, float]:
-    """A release (height [m], initial crank angle [rad]) that drops the ball onto the period-1 orbit,
-    from ``1 + perturb`` times the orbit's apex height above the hit."""
+    """A release that drops the ball onto the period-1 orbit, from ``1 + perturb`` times its apex.
+
+    Parameters
+    ----------
+    omega : float
+        Constant crank speed [rad/s].
+    e : float
+        Restitution coefficient.
+    perturb : float
+        Relative change of the apex height above the hit (> -1).
+    linkage : Linkage, optional
+        The machine (default the paper's).
+    g : float
+        Gravity [m/s^2].
+
+    Returns
+    -------
+    (float, float)
+        Release height [m] and initial crank angle [rad].
+    """
     lk = _linkage(linkage)
     perturb = require_finite("perturb", perturb)
     require(perturb > -1.0, f"perturb must be > -1, got {perturb}")
