@@ -123,10 +123,10 @@ def fixture_chapter(folder: Path) -> Path:
             "                              readout_format='.3f'));"),
         v4.new_markdown_cell("## Exercises\n\n**1.** Compute the stroke."),
         v4.new_code_cell("k = Linkage()\n### BEGIN SOLUTION\nstroke = k.y_max - k.y_min\n"
-                         "### END SOLUTION\nchecks.ex1_stroke(stroke)", metadata={"tags": ["solution"]}),
+                         "### END SOLUTION\nchecks.check('1.2', stroke)", metadata={"tags": ["solution"]}),
         v4.new_markdown_cell("**2.** The rising span in degrees."),
         v4.new_code_cell("### BEGIN SOLUTION\nspan = np.degrees(k.theta_top - k.theta_bottom)\n"
-                         "### END SOLUTION\nchecks.ex1_rise_angle_deg(span)",
+                         "### END SOLUTION\nchecks.check('1.3', span)",
                          metadata={"tags": ["solution"]}),
     ]
     nb = v4.new_notebook(cells=cells, metadata={

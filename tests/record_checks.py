@@ -1,11 +1,12 @@
 """Run inside a notebook's kernel by ``instructor_support.run_solution`` (with ``runpy.run_path``),
-before the notebook's first cell: :func:`install` wraps every ``lifter_lib.course.checks.ex...``.
+before the notebook's first cell: :func:`install` wraps the check of every numbered exercise in the
+registry that ``checks.check("N.M", ...)`` reads.
 
 Each call of a check in the notebook then also tries the check's wrong answers, right there in
 the kernel, with the call's own arguments (which may be functions the notebook defined), and
 appends one JSON-ready record to the list that :func:`install` returns::
 
-    {"check", "ok", "is_result", "message",            # what the call returned
+    {"check", "ok", "is_result", "message",            # the exercise ("1.2"); what the call returned
      "wrong": [{"args", "ok", "is_result", "message"}], # each wrong answer's verdict
      "error"}                                           # why the wrong answers could not be made
 
@@ -17,6 +18,7 @@ not a number. The wrapped check returns what the check returned, so the notebook
 from __future__ import annotations
 
 import functools
+import re
 
 import numpy as np
 
@@ -47,8 +49,8 @@ def _verdict(res, result_type) -> dict:
 
 
 def install() -> list[dict]:
-    """Wrap every exercise check of ``lifter_lib.course.checks``; return the list of records."""
-    from lifter_lib.course import checks
+    """Wrap every numbered exercise's check; return the list of records."""
+    from lifter_lib.course.checks._base import EXERCISES, CheckResult
 
     records: list[dict] = []
 
@@ -56,10 +58,10 @@ def install() -> list[dict]:
         @functools.wraps(fn)
         def recorded(*args, **kwargs):
             res = fn(*args, **kwargs)
-            rec = {"check": name, **_verdict(res, checks.CheckResult), "wrong": [], "error": None}
+            rec = {"check": name, **_verdict(res, CheckResult), "wrong": [], "error": None}
             try:
                 for wargs, wkw in wrong_calls(fn, tuple(args), kwargs):
-                    rec["wrong"].append({"args": repr(wargs)[:200], **_verdict(fn(*wargs, **wkw), checks.CheckResult)})
+                    rec["wrong"].append({"args": repr(wargs)[:200], **_verdict(fn(*wargs, **wkw), CheckResult)})
             except Exception as exc:  # noqa: BLE001 - reported to the test, the notebook goes on
                 rec["error"] = f"{type(exc).__name__}: {exc}"[:500]
             records.append(rec)
@@ -67,6 +69,7 @@ def install() -> list[dict]:
 
         return recorded
 
-    for name, fn in checks.exercise_checks().items():
-        setattr(checks, name, wrap(name, fn))
+    for key, fn in list(EXERCISES.items()):
+        if re.fullmatch(r"\d+\.\d+", key):
+            EXERCISES[key] = wrap(key, fn)
     return records

@@ -506,22 +506,23 @@ def test_report_claim_e_drop_test():
 
 def test_exercise_checks_accept_right_and_reject_wrong():
     from lifter_lib.course import checks
+    from lifter_lib.course.checks._ch04 import ex4_e_interval
 
     t = A.detect_impacts(A.load_recording(DATA / "drop_test.wav")).times
     truth = json.loads((DATA / "drop_test.json").read_text())
     g = 2 * truth["drop_height_m"] / (t[0] - truth["release_time_s"]) ** 2
-    assert checks.ex4_g_from_fall(g) and not checks.ex4_g_from_fall(9.81)
-    assert not checks.ex4_g_from_fall("nine")
+    assert checks.check("4.5", g) and not checks.check("4.5", 9.81)
+    assert not checks.check("4.5", "nine")
     real = A.detect_impacts(A.load_recording(REAL / "pingpong.wav")).times
     r = A.restitution(real)
     total = r.intervals[0] / (1 - r.estimate)
-    assert checks.ex4_total_bounce_time(total) and not checks.ex4_total_bounce_time(total * 1.05)
-    assert checks.ex4_e_interval(lambda times: A.fit_log_intervals(np.diff(times)))
-    for slip in checks.ex4_e_interval.wrong_answers(None):
-        res = checks.ex4_e_interval(*slip)
+    assert checks.check("4.3", total) and not checks.check("4.3", total * 1.05)
+    assert checks.check("4.2", lambda times: A.fit_log_intervals(np.diff(times)))
+    for slip in ex4_e_interval.wrong_answers(None):
+        res = checks.check("4.2", *slip)
         assert not res and "case 1 of" in res.message
-    assert not checks.ex4_e_interval(42)
-    assert "raised" in checks.ex4_e_interval(lambda times: 1 / 0).message
+    assert not checks.check("4.2", 42)
+    assert "raised" in checks.check("4.2", lambda times: 1 / 0).message
 
 
 def test_widgets_upload_path_and_bad_file(capsys):

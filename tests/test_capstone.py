@@ -11,7 +11,7 @@ import pytest
 
 from lifter_lib.control import rhc
 from lifter_lib.course import checks, parts
-from lifter_lib.course.checks import ch09
+from lifter_lib.course.checks import _ch09
 from lifter_lib.errors import LifterError
 from lifter_lib.machine.linkage import plate_state
 from lifter_lib.sim import preset, simulate
@@ -82,7 +82,7 @@ def _chapter(folder, name, *sources, imports="import numpy as np\nfrom lifter_li
 
 def test_a_stub_gives_one_course_line(tmp_path):
     _chapter(tmp_path, "05-x.ipynb", "def my_flight(h0, v0, t, g=G):\n    # YOUR CODE HERE\n    raise NotImplementedError()\n"
-                                     "checks.ex5_flight(my_flight)")
+                                     "checks.check('5.1', my_flight)")
     got = parts.load(tmp_path, parts=(("05-x.ipynb", ("my_flight",)),))
     assert "my_flight" in got.problems
     with pytest.raises(checks.NotSolvedYet) as exc:
@@ -167,14 +167,14 @@ def test_ex9_plate_accepts_the_solution_and_another_correct_form():
         dy = L1 * np.cos(theta) - dx * L1 * np.sin(theta) / reach
         return y - np.sqrt((L2 - L1) ** 2 - L**2), dy * omega
 
-    assert checks.ex9_plate(lib_plate)
-    assert checks.ex9_plate(by_geometry)
+    assert checks.check("9.1", lib_plate)
+    assert checks.check("9.1", by_geometry)
 
 
-@pytest.mark.parametrize("slip", range(len(ch09._PLATE_SLIPS)))
+@pytest.mark.parametrize("slip", range(len(_ch09._PLATE_SLIPS)))
 def test_ex9_plate_names_each_slip(slip):
-    fn, hint = ch09._PLATE_SLIPS[slip]
-    res = checks.ex9_plate(fn)
+    fn, hint = _ch09._PLATE_SLIPS[slip]
+    res = checks.check("9.1", fn)
     assert not res and hint in res.message and "tolerance" in res.message
 
 
@@ -184,7 +184,7 @@ def test_ex9_plate_calls_a_none_function_at_most_twice():
     def none(theta, omega):
         calls.append(1)
 
-    res = checks.ex9_plate(none)
+    res = checks.check("9.1", none)
     assert not res and "None" in res.message and len(calls) <= 2
 
 
@@ -200,7 +200,7 @@ def course_machine():
 def test_whole_run_agrees_with_correct_parts(course_machine, library_run):
     got, machine = course_machine
     mine = got.run(SETUP, lib_plate)
-    res = checks.lifter_run(mine, library_run, machine, lib_plate, names=got.names())
+    res = checks.check("9.run", mine, library_run, machine, lib_plate, names=got.names())
     assert res and "34 hits" in res.message
 
 
@@ -211,7 +211,7 @@ def test_whole_run_names_a_flight_with_the_wrong_gravity(course_machine, library
         return h0 + v0 * t - 0.5 * g * t**2, v0 - g * t
 
     mine = got.run(SETUP, lib_plate, flight=heavy_moon)
-    res = checks.lifter_run(mine, library_run, {**machine, "flight": heavy_moon}, lib_plate, names=got.names())
+    res = checks.check("9.run", mine, library_run, {**machine, "flight": heavy_moon}, lib_plate, names=got.names())
     assert not res
     assert res.message.startswith("hit 1: its time") and "`my_flight` (Exercise 5.1)" in res.message
 
@@ -225,7 +225,7 @@ def test_whole_run_names_a_controller1_that_never_integrates(course_machine, lib
         return tg, Controller1State(new.k, new.t_last, new.y_last, 0.0, 0.0)
 
     mine = got.run(SETUP, lib_plate, controller1=forgetful)
-    res = checks.lifter_run(mine, library_run, {**machine, "controller1": forgetful}, lib_plate, names=got.names())
+    res = checks.check("9.run", mine, library_run, {**machine, "controller1": forgetful}, lib_plate, names=got.names())
     assert not res and "`my_controller1`" in res.message
 
 

@@ -25,6 +25,9 @@ from lifter_lib.control.controller1 import (
     next_targets,
 )
 from lifter_lib.course import checks
+from lifter_lib.course.checks._base import CheckResult
+from lifter_lib.course.checks._ch05 import ex5_flight, ex5_impact, ex5_next_hit
+from lifter_lib.course.checks._ch06 import ex6_controller1, ex6_time_loop_polynomial
 from lifter_lib.errors import LifterError
 from lifter_lib.sim import phase_peak_errors, preset, simulate
 from lifter_lib.stability import LoopSetup, analyse_loop, loop_gains, loop_polynomials
@@ -101,21 +104,21 @@ def student_controller1(state, meas, params, *, slip=None):
 
 
 # ----- Chapter 5's checks --------------------------------------------------------------------------------
-@pytest.mark.parametrize("check, right", [(checks.ex5_flight, flight), (checks.ex5_flight, student_flight),
-                                          (checks.ex5_impact, impact), (checks.ex5_impact, student_impact),
-                                          (checks.ex5_next_hit, next_hit), (checks.ex5_next_hit, student_next_hit)])
+@pytest.mark.parametrize("check, right", [(ex5_flight, flight), (ex5_flight, student_flight),
+                                          (ex5_impact, impact), (ex5_impact, student_impact),
+                                          (ex5_next_hit, next_hit), (ex5_next_hit, student_next_hit)])
 def test_chapter5_checks_accept_the_library_and_a_students_solution(check, right):
     assert check(right), check(right).message
 
 
-@pytest.mark.parametrize("check", [checks.ex5_flight, checks.ex5_impact, checks.ex5_next_hit, checks.ex6_controller1,
-                                   checks.ex6_time_loop_polynomial])
+@pytest.mark.parametrize("check", [ex5_flight, ex5_impact, ex5_next_hit, ex6_controller1,
+                                   ex6_time_loop_polynomial])
 def test_function_checks_reject_their_wrong_answers_and_non_functions(check):
     slips = check.wrong_answers(None)
     assert len(slips) >= 3
     for (slip,) in slips:
         res = check(slip)
-        assert isinstance(res, checks.CheckResult) and not res and res.message.strip()
+        assert isinstance(res, CheckResult) and not res and res.message.strip()
     assert "pass your function itself" in check(3.0).message
     assert "raised ZeroDivisionError" in check(lambda *a: 1 / 0).message
 
@@ -124,8 +127,8 @@ def test_a_stub_stops_the_cell_instead_of_being_graded():
     def stub(*args):
         raise NotImplementedError()
 
-    for check in (checks.ex5_flight, checks.ex5_impact, checks.ex5_next_hit, checks.ex6_controller1,
-                  checks.ex6_time_loop_polynomial):
+    for check in (ex5_flight, ex5_impact, ex5_next_hit, ex6_controller1,
+                  ex6_time_loop_polynomial):
         with pytest.raises(NotImplementedError):
             check(stub)
 
@@ -137,10 +140,10 @@ def test_flight_check_names_the_slips_a_student_writes():
         "shape (2,)": lambda h0, v0, t: h0 + v0 * t - 0.5 * G * t**2,
     }
     for words, fn in cases.items():
-        res = checks.ex5_flight(fn)
+        res = checks.check("5.1", fn)
         assert not res and words in res.message, res.message
     # a function that only works on floats fails on the array cases, with the error named
-    res = checks.ex5_flight(lambda h0, v0, t: (float(h0 + v0 * t - 0.5 * G * t**2), float(v0 - G * t)))
+    res = checks.check("5.1", lambda h0, v0, t: (float(h0 + v0 * t - 0.5 * G * t**2), float(v0 - G * t)))
     assert not res and "arrays" in res.message
 
 
@@ -151,9 +154,9 @@ def test_impact_check_names_the_misprint_and_the_sign():
     def sign(vp, vb, e, r=0.0):
         return ((1 + e) * vp - (r - e) * vb) / (1 + r)
 
-    assert "M << m" in checks.ex5_impact(swapped).message
-    assert "sign of the ball's term" in checks.ex5_impact(sign).message
-    assert "mass ratio" in checks.ex5_impact(lambda vp, vb, e, r=0.0: (1 + e) * vp - e * vb).message
+    assert "M << m" in checks.check("5.2", swapped).message
+    assert "sign of the ball's term" in checks.check("5.2", sign).message
+    assert "mass ratio" in checks.check("5.2", lambda vp, vb, e, r=0.0: (1 + e) * vp - e * vb).message
 
 
 def test_hit_check_names_the_grazing_slips_a_student_writes():
@@ -169,14 +172,14 @@ def test_hit_check_names_the_grazing_slips_a_student_writes():
             return tm if gap(tm)[0] <= 0 else None
         return ends_only(gap, t0, t1)
 
-    assert "grazing" in checks.ex5_next_hit(ends_only).message
-    assert "minimum" in checks.ex5_next_hit(minimum).message
-    res = checks.ex5_next_hit(lambda gap, t0, t1: ends_only(gap, t0, t1) if gap(t0)[0] > 0 else None)
+    assert "grazing" in checks.check("5.3", ends_only).message
+    assert "minimum" in checks.check("5.3", minimum).message
+    res = checks.check("5.3", lambda gap, t0, t1: ends_only(gap, t0, t1) if gap(t0)[0] > 0 else None)
     assert not res and "t0" in res.message
 
 
 def test_the_hit_cases_hold_a_grazing_hit_a_near_miss_and_each_kind_of_sample():
-    from lifter_lib.course.checks.ch05 import _hit_cases
+    from lifter_lib.course.checks._ch05 import _hit_cases
 
     kinds = []
     for _, gap, t0, t1 in _hit_cases():
@@ -197,8 +200,8 @@ def test_the_hit_cases_hold_a_grazing_hit_a_near_miss_and_each_kind_of_sample():
 
 # ----- Chapter 6's checks ----------------------------------------------------------------------------------
 def test_controller1_check_accepts_the_library_and_a_students_solution():
-    assert checks.ex6_controller1(next_targets)
-    assert checks.ex6_controller1(student_controller1)
+    assert checks.check("6.6", next_targets)
+    assert checks.check("6.6", student_controller1)
 
 
 @pytest.mark.parametrize("slip, words", [
@@ -208,18 +211,18 @@ def test_controller1_check_accepts_the_library_and_a_students_solution():
     ("feedback on the first hit", "first hit"),
 ])
 def test_controller1_check_names_the_slips_a_student_writes(slip, words):
-    res = checks.ex6_controller1(lambda s, m, p: student_controller1(s, m, p, slip=slip))
+    res = checks.check("6.6", lambda s, m, p: student_controller1(s, m, p, slip=slip))
     assert not res and words in res.message, res.message
 
 
 def test_controller1_check_points_at_the_first_wrong_step():
-    res = checks.ex6_controller1(lambda s, m, p: student_controller1(s, m, p, slip="T_des at Y_p"))
+    res = checks.check("6.6", lambda s, m, p: student_controller1(s, m, p, slip="T_des at Y_p"))
     assert not res and "e_T" in res.message and "step 4" in res.message, res.message
-    assert "pair (targets, new_state)" in checks.ex6_controller1(lambda s, m, p: 42).message
+    assert "pair (targets, new_state)" in checks.check("6.6", lambda s, m, p: 42).message
 
 
 def test_controller1_cases_cover_first_hits_noise_both_e_errors_and_eq12():
-    from lifter_lib.course.checks.ch06 import _controller1_cases
+    from lifter_lib.course.checks._ch06 import _controller1_cases
 
     cases = _controller1_cases()
     assert len(cases) >= 12
@@ -230,11 +233,11 @@ def test_controller1_cases_cover_first_hits_noise_both_e_errors_and_eq12():
 
 
 def test_time_loop_check_rejects_the_one_bounce_model():
-    res = checks.ex6_time_loop_polynomial(lambda gT, Kp, Ki: [1.0, gT * (Kp + Ki) - 1.0, -gT * Kp])
+    res = checks.check("6.7", lambda gT, Kp, Ki: [1.0, gT * (Kp + Ki) - 1.0, -gT * Kp])
     assert not res and "one bounce of delay" in res.message
-    assert checks.ex6_time_loop_polynomial(lambda gT, Kp, Ki: np.array([2.0, -2.0, 2 * gT * (Kp + Ki), -2 * gT * Kp]))
+    assert checks.check("6.7", lambda gT, Kp, Ki: np.array([2.0, -2.0, 2 * gT * (Kp + Ki), -2 * gT * Kp]))
     # a factor z (a root at 0) is the same loop
-    assert checks.ex6_time_loop_polynomial(lambda gT, Kp, Ki: [1.0, -1.0, gT * (Kp + Ki), -gT * Kp, 0.0])
+    assert checks.check("6.7", lambda gT, Kp, Ki: [1.0, -1.0, gT * (Kp + Ki), -gT * Kp, 0.0])
 
 
 def test_the_simulator_runs_a_students_controller1_like_the_librarys():

@@ -22,6 +22,14 @@ from instructor_support import NOTEBOOKS
 from lifter_lib.control import rhc
 from lifter_lib.course import checks
 from lifter_lib.course.checks import _student
+from lifter_lib.course.checks._ch01 import (
+    ex1_longer_rod_stroke,
+    ex1_plate_height,
+    ex1_rise_angle_deg,
+    ex1_stroke,
+)
+from lifter_lib.course.checks._ch02 import ex2_input_ratio, ex2_plan, ex2_start_hold_error
+from lifter_lib.course.checks._ch03 import ex3_controller, ex3_last_gain
 from lifter_lib.machine.linkage import Linkage
 from lifter_lib.machine.motor import Motor
 
@@ -39,7 +47,7 @@ def _counting_none():
     return fn, calls
 
 
-@pytest.mark.parametrize("check", [checks.ex1_plate_height, checks.ex2_plan, checks.ex3_controller])
+@pytest.mark.parametrize("check", [ex1_plate_height, ex2_plan, ex3_controller])
 def test_a_function_returning_none_is_called_at_most_twice(check):
     fn, calls = _counting_none()
     res = check(fn)
@@ -52,14 +60,14 @@ def test_plate_height_accepts_eq1_written_differently():
         c = (L - L1 * np.cos(theta)) / L2
         return L1 * np.sin(theta) + np.sqrt(L2**2 - (L2 * c) ** 2)
 
-    assert checks.ex1_plate_height(sqrt_form)
+    assert checks.check("1.1", sqrt_form)
 
 
 def test_plate_height_shows_the_case_expected_yours_and_tolerance():
     def off(theta, L, L1, L2):
         return L1 * np.sin(theta) + L2 * np.sin(np.arccos(L / L2 - L1 / L2 * np.cos(theta))) + 1e-6
 
-    msg = checks.ex1_plate_height(off).message
+    msg = checks.check("1.1", off).message
     assert "theta = 0.7" in msg and "expected" in msg and "yours is" in msg and "abs 1e-12" in msg
 
 
@@ -72,7 +80,7 @@ def test_plan_accepts_a_plan_solved_numerically():
         return lambda t: (-a * (C1 * t + C2), y0 + v0 * t - a**2 * (C1 * t**3 / 6 + C2 * t**2 / 2),
                           v0 - a**2 * (C1 * t**2 / 2 + C2 * t))
 
-    assert checks.ex2_plan(plan)
+    assert checks.check("2.0", plan)
 
 
 def test_a_zero_division_inside_the_plan_is_not_called_an_array_problem():
@@ -81,14 +89,14 @@ def test_a_zero_division_inside_the_plan_is_not_called_an_array_problem():
             return 1 / 0, t, t
         return at
 
-    msg = checks.ex2_plan(plan).message
+    msg = checks.check("2.0", plan).message
     assert "ZeroDivisionError" in msg and "numpy operations" not in msg
 
 
 def test_the_function_checks_record_their_verdict():
     _student.STATUS.clear()
-    checks.ex1_plate_height(lambda th, L, L1, L2: 0 * th)
-    checks.ex2_plan(lambda x0, xf, T, a=1.0: None)
+    checks.check("1.1", lambda th, L, L1, L2: 0 * th)
+    checks.check("2.0", lambda x0, xf, T, a=1.0: None)
     assert _student.pending() == [("1.1", "plate_height"), ("2.0", "plan")]
     _student.STATUS.clear()
 
@@ -105,16 +113,16 @@ _K = Linkage()
 _SPAN = math.degrees(math.atan2(_K.y_max, _K.L) - (math.atan2(_K.y_min, _K.L) - math.pi))
 NUMERIC = [
     # (check, fixed args, a right answer, another right answer written differently, [(wrong, words in hint)])
-    (checks.ex1_stroke, (), _K.y_max - _K.y_min, math.sqrt(0.225**2 - 0.1**2) - math.sqrt(0.175**2 - 0.1**2),
+    (ex1_stroke, (), _K.y_max - _K.y_min, math.sqrt(0.225**2 - 0.1**2) - math.sqrt(0.175**2 - 0.1**2),
      [(0.05, "diameter"), (_K.y_max, "y_max"), (1e3 * _K.stroke, "mm")]),
-    (checks.ex1_rise_angle_deg, (), _SPAN, math.degrees(_K.rising_span),
+    (ex1_rise_angle_deg, (), _SPAN, math.degrees(_K.rising_span),
      [(360 - _SPAN, "fall"), (math.radians(_SPAN), "radians"), (_SPAN - 180, "half a turn")]),
-    (checks.ex1_longer_rod_stroke, (0.3,), math.sqrt(0.325**2 - 0.01) - math.sqrt(0.275**2 - 0.01), Linkage(L2=0.3).stroke,
+    (ex1_longer_rod_stroke, (0.3,), math.sqrt(0.325**2 - 0.01) - math.sqrt(0.275**2 - 0.01), Linkage(L2=0.3).stroke,
      [(Linkage().stroke, "paper's rod"), (0.05, "limit")]),
-    (checks.ex2_input_ratio, (), 0.5, 1 / 2.0, [(2.0, "doubled voltage"), (0.25, "one more factor a"), (1.0, "factor a")]),
-    (checks.ex2_start_hold_error, (), _fig7_start_hold_error(), _fig7_start_hold_error() * (1 + 1e-9),
+    (ex2_input_ratio, (), 0.5, 1 / 2.0, [(2.0, "doubled voltage"), (0.25, "one more factor a"), (1.0, "factor a")]),
+    (ex2_start_hold_error, (), _fig7_start_hold_error(), _fig7_start_hold_error() * (1 + 1e-9),
      [(-_fig7_start_hold_error(), "sign"), (100 * _fig7_start_hold_error() / rhc.FIG7.vT, "%")]),
-    (checks.ex3_last_gain, (10,), 6 / (rhc.FIG7.a * (rhc.FIG7.T / 10) ** 2), 2400.0000001,
+    (ex3_last_gain, (10,), 6 / (rhc.FIG7.a * (rhc.FIG7.T / 10) ** 2), 2400.0000001,
      [(-2400.0, "sign"), (-4 / (rhc.FIG7.T / 10), "starting value"), (2400 * 0.005, "per sample")]),
 ]
 
@@ -132,9 +140,9 @@ def test_numeric_check_accepts_right_answers_and_names_the_slips(check, fixed, r
 
 
 def test_the_brief_s_examples():
-    msg = checks.ex1_stroke(0.057942).message
+    msg = checks.check("1.2", 0.057942).message
     assert "tolerance rel 1e-06" in msg and "too small" in msg
-    msg = checks.ex2_energy(None).message
+    msg = checks.check("2.1", None).message
     assert "NaN" not in msg and "None" in msg
 
 
@@ -143,27 +151,27 @@ def test_ex2_energy_against_the_polynomial_of_eq5():
     C1 = -(6 * sc.vT * sc.T - 12 * sc.yT) / sc.T**3
     C2 = (2 * sc.vT * sc.T - 6 * sc.yT) / sc.T**2
     J = C1**2 * sc.T**3 / 3 + C1 * C2 * sc.T**2 + C2**2 * sc.T         # integral of (C1 t + C2)^2, a = 1
-    assert checks.ex2_energy(J)
-    assert not checks.ex2_energy(1.1 * J)
+    assert checks.check("2.1", J)
+    assert not checks.check("2.1", 1.1 * J)
     t = np.linspace(0, sc.T, 20001)
-    res = checks.ex2_energy(np.trapezoid(np.abs(C1 * t + C2), t))
+    res = checks.check("2.1", np.trapezoid(np.abs(C1 * t + C2), t))
     assert not res and "|u|" in res.message
 
 
 def test_ex3_error_ratio_names_the_upside_down_ratio():
     sc = rhc.FIG6.with_(alpha=0.9)
     ratio = sc.shrinking().final_speed_error / sc.open_loop().final_speed_error
-    assert checks.ex3_error_ratio(0.9, ratio)
-    res = checks.ex3_error_ratio(0.9, 1 / ratio)
+    assert checks.check("3.3", 0.9, ratio)
+    res = checks.check("3.3", 0.9, 1 / ratio)
     assert not res and "upside down" in res.message
-    res = checks.ex3_error_ratio(0.9, rhc.FIG6.shrinking().final_speed_error / rhc.FIG6.open_loop().final_speed_error)
+    res = checks.check("3.3", 0.9, rhc.FIG6.shrinking().final_speed_error / rhc.FIG6.open_loop().final_speed_error)
     assert not res and "alpha = 0.3" in res.message
 
 
 def test_numeric_checks_record_their_verdict():
     _student.STATUS.clear()
-    checks.ex1_stroke(0.0)
-    checks.ex2_input_ratio(0.5)
+    checks.check("1.2", 0.0)
+    checks.check("2.2", 0.5)
     assert _student.STATUS == {"1.2": (False, "my_stroke"), "2.2": (True, "ratio")}
     _student.STATUS.clear()
 
@@ -181,10 +189,10 @@ def _before(path, marker):
 
 
 @pytest.mark.parametrize(("path", "check", "hidden"), [
-    (CH1, "checks.ex1_plate_height(", ("plate_motion", "plate_height(theta, *k", "k.height", "Linkage.height",
+    (CH1, 'checks.check("1.1", ', ("plate_motion", "plate_height(theta, *k", "k.height", "Linkage.height",
                                         "from lifter_lib.machine.linkage import")),
-    (CH2, "checks.ex2_plan(", ("MinEnergyPlan", "min_energy", "coefficients(", "printed_coefficients", "plan_input")),
-    (CH3, "checks.ex3_controller(", ("shrinking_horizon", "Controller2", "open_loop", "constant_horizon",
+    (CH2, 'checks.check("2.0", ', ("MinEnergyPlan", "min_energy", "coefficients(", "printed_coefficients", "plan_input")),
+    (CH3, 'checks.check("3.0", ', ("shrinking_horizon", "Controller2", "open_loop", "constant_horizon",
                                      ".shrinking(", ".open_loop(", ".constant(", "rhc.FIG6.shrinking", "sc.shrinking")),
 ])
 def test_no_reference_before_the_exercise_s_check(path, check, hidden):
@@ -199,9 +207,9 @@ def _kept(cell):
 
 
 @pytest.mark.parametrize(("path", "exercise", "answers"), [
-    (CH1, "checks.ex1_rise_angle_deg(", ("188.5", "188.4", "-124.85", "63.61", "124.8")),
-    (CH2, "checks.ex2_input_ratio(", ("1/a", "1 / a", "max |u|", "the coefficients carry")),
-    (CH3, "checks.ex3_last_gain(", ("6/(a\\tau^2)$ and a speed error", "d slope / d v0", "slope\", \"v0\"")),
+    (CH1, 'checks.check("1.3", ', ("188.5", "188.4", "-124.85", "63.61", "124.8")),
+    (CH2, 'checks.check("2.2", ', ("1/a", "1 / a", "max |u|", "the coefficients carry")),
+    (CH3, 'checks.check("3.1", ', ("6/(a\\tau^2)$ and a speed error", "d slope / d v0", "slope\", \"v0\"")),
 ])
 def test_no_kept_cell_states_the_answer_before_it_is_asked(path, exercise, answers):
     cells, _ = _before(path, exercise)

@@ -10,7 +10,7 @@ import pytest
 from instructor_support import NOTEBOOKS
 
 from lifter_lib.course import checks
-from lifter_lib.course.checks import _student, ch04
+from lifter_lib.course.checks import _ch04, _student
 from lifter_lib.sound import fit_log_intervals
 
 CHAPTER = NOTEBOOKS / "04-listening-to-the-ball.ipynb"
@@ -38,8 +38,8 @@ def finder(x, rate, *, peak=False, hold_off=0.03, level=4.0):
 
 
 def test_ex4_impacts_accepts_the_checks_finder_and_one_written_differently():
-    assert checks.ex4_impacts(ch04._finder)
-    res = checks.ex4_impacts(finder)
+    assert checks.check("4.1", _ch04._finder)
+    res = checks.check("4.1", finder)
     assert res, res.message
 
 
@@ -52,7 +52,7 @@ def test_ex4_impacts_accepts_the_checks_finder_and_one_written_differently():
     (lambda x, r: finder(x, r) - 3e-4, ["ms off", "early"]),
 ])
 def test_ex4_impacts_rejects_plausible_wrong_finders_naming_the_impact(wrong, words):
-    res = checks.ex4_impacts(wrong)
+    res = checks.check("4.1", wrong)
     assert not res
     assert "case 1 of 3" in res.message and "0.25 m" in res.message, res.message
     for w in words:
@@ -60,8 +60,8 @@ def test_ex4_impacts_rejects_plausible_wrong_finders_naming_the_impact(wrong, wo
 
 
 def test_ex4_impacts_the_checks_own_wrong_answers_are_rejected():
-    for (wrong,) in ch04.ex4_impacts.wrong_answers(None):
-        assert not checks.ex4_impacts(wrong)
+    for (wrong,) in _ch04.ex4_impacts.wrong_answers(None):
+        assert not checks.check("4.1", wrong)
 
 
 @pytest.mark.parametrize(("ret", "words"), [(None, "None"), ("0.4", "str"), ([[0.4]], "shape"),
@@ -73,15 +73,15 @@ def test_ex4_impacts_calls_a_bad_function_once_and_names_what_it_returned(ret, w
         calls.append(1)
         return ret
 
-    res = checks.ex4_impacts(bad)
+    res = checks.check("4.1", bad)
     assert not res and words in res.message and len(calls) <= 2, (res.message, len(calls))
     assert _student.STATUS["4.1"][0] is False
 
 
 def test_ex4_impacts_separates_raised_from_returned():
-    res = checks.ex4_impacts(lambda x, rate: 1 / 0)
+    res = checks.check("4.1", lambda x, rate: 1 / 0)
     assert not res and "raised ZeroDivisionError" in res.message
-    assert not checks.ex4_impacts("my_impacts")
+    assert not checks.check("4.1", "my_impacts")
 
 
 # ----- Exercise 4.2: e and its interval --------------------------------------------------------------
@@ -95,18 +95,18 @@ def e_linregress(times):
 
 
 def test_ex4_e_interval_accepts_the_library_and_a_linregress_version():
-    assert checks.ex4_e_interval(lambda t: fit_log_intervals(np.diff(t)))
-    assert checks.ex4_e_interval(e_linregress)
+    assert checks.check("4.2", lambda t: fit_log_intervals(np.diff(t)))
+    assert checks.check("4.2", e_linregress)
 
 
 @pytest.mark.parametrize(("wrong", "words"), [
     (lambda t: (1 / e_linregress(t)[0], (1 / e_linregress(t)[1][1], 1 / e_linregress(t)[1][0])), ["expected (e, low, high)"]),
-    (ch04._slip_ratio_mean, ["mean of the ratios"]),
-    (ch04._slip_normal, ["1.96"]),
-    (ch04._slip_no_exp, ["log e"]),
+    (_ch04._slip_ratio_mean, ["mean of the ratios"]),
+    (_ch04._slip_normal, ["1.96"]),
+    (_ch04._slip_no_exp, ["log e"]),
 ])
 def test_ex4_e_interval_rejects_the_slips_and_names_them(wrong, words):
-    res = checks.ex4_e_interval(wrong)
+    res = checks.check("4.2", wrong)
     assert not res and "case 1 of 6" in res.message
     for w in words:
         assert w in res.message, res.message
@@ -114,14 +114,14 @@ def test_ex4_e_interval_rejects_the_slips_and_names_them(wrong, words):
 
 def test_ex4_e_interval_calls_a_function_returning_none_at_most_twice():
     calls = []
-    res = checks.ex4_e_interval(lambda t: calls.append(1))
+    res = checks.check("4.2", lambda t: calls.append(1))
     assert not res and "None" in res.message and len(calls) <= 2
-    res = checks.ex4_e_interval(lambda t: 0.95)
+    res = checks.check("4.2", lambda t: 0.95)
     assert not res and "shape (3,)" in res.message
 
 
 def test_the_numeric_checks_record_their_verdict():
-    checks.ex4_g_from_fall(1.0)
+    checks.check("4.5", 1.0)
     assert _student.STATUS["4.5"][0] is False
 
 

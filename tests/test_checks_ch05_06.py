@@ -168,12 +168,12 @@ def test_the_controller1_check_blames_the_steps_that_are_not_solved_yet():
     from lifter_lib.course.checks import _student
 
     _student.STATUS.clear()
-    checks.ex6_feedforward(WRONG["ex6_feedforward"][0][0])
+    checks.check("6.3", WRONG["ex6_feedforward"][0][0])
     try:
-        res = checks.ex6_controller1(WRONG["ex6_controller1"][1][0])
+        res = checks.check("6.6", WRONG["ex6_controller1"][1][0])
         assert not res and "Exercise 6.3 still says Not yet" in res.message, res.message
     finally:
-        checks.ex6_feedforward(feedforward)
+        checks.check("6.3", feedforward)
 
 
 def test_the_controller1_check_names_eq16_at_yref():
@@ -185,7 +185,7 @@ def test_the_controller1_check_names_eq16_at_yref():
         return controller1(s, m, p, {"feedforward": lambda H, Y, vb, e, g=G: (feedforward(H, Y, vb, e, g)[0],
                                                                               feedforward(H, y_ref, vb, e, g)[1])})
 
-    res = checks.ex6_controller1(at_yref)
+    res = checks.check("6.6", at_yref)
     assert not res and "Eq. 16 prints Y_ref" in res.message, res.message
 
 
@@ -227,9 +227,9 @@ def test_a_check_records_its_verdict_for_the_chapters_later_cells(name):
 
 # ----- the numeric answers: the tolerance is said, and the likely mistake --------------------------------------
 @pytest.mark.parametrize("call, words", [
-    (lambda: checks.ex5_steady_plate_speed(19.0, 0.63, G * math.pi / 19.0), "tolerance rel 1e-4"),
-    (lambda: checks.ex5_heavy_plate_error(0.027, -0.0554), "divides the other way"),
-    (lambda: checks.ex6_time_loop_gain("plate", 30 * (1 + 0.63) / G), "tolerance rel 2e-3"),
+    (lambda: checks.check("5.4", 19.0, 0.63, G * math.pi / 19.0), "tolerance rel 1e-4"),
+    (lambda: checks.check("5.5", 0.027, -0.0554), "divides the other way"),
+    (lambda: checks.check("6.8", "plate", 30 * (1 + 0.63) / G), "tolerance rel 2e-3"),
 ])
 def test_numeric_checks_say_the_tolerance_and_the_mistake(call, words):
     res = call()
@@ -238,14 +238,14 @@ def test_numeric_checks_say_the_tolerance_and_the_mistake(call, words):
 
 def test_numeric_checks_accept_the_answer_written_two_ways():
     T = 2 * math.pi / 19.0
-    assert checks.ex5_steady_plate_speed(19.0, 0.63, (G * T / 2) * (1 - 0.63) / (1 + 0.63))
-    assert checks.ex5_steady_plate_speed(19.0, 0.63, G * math.pi * 0.37 / (19.0 * 1.63))
-    assert checks.ex6_time_loop_gain("plate", 30 * 2 * 1.63 / G)
-    assert checks.ex6_time_loop_gain("plate", 60 * (1 + 0.63) / 9.80665)
+    assert checks.check("5.4", 19.0, 0.63, (G * T / 2) * (1 - 0.63) / (1 + 0.63))
+    assert checks.check("5.4", 19.0, 0.63, G * math.pi * 0.37 / (19.0 * 1.63))
+    assert checks.check("6.8", "plate", 30 * 2 * 1.63 / G)
+    assert checks.check("6.8", "plate", 60 * (1 + 0.63) / 9.80665)
 
 
 def test_the_height_cases_reach_both_limits():
-    from lifter_lib.course.checks.ch06 import _height_cases, _height_feedback
+    from lifter_lib.course.checks._ch06 import _height_cases, _height_feedback
 
     hit = {"lo": False, "hi": False}
     for case in _height_cases():

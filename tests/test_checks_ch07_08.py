@@ -19,7 +19,15 @@ from lifter_lib.ball import G, flight, impact
 from lifter_lib.ball.hits import next_hit
 from lifter_lib.control.controller1 import Controller1State, Measurement, next_targets
 from lifter_lib.course import checks
-from lifter_lib.course.checks import _student, ch07, ch08
+from lifter_lib.course.checks import _ch07, _ch08, _student
+from lifter_lib.course.checks._ch07 import (
+    ex7_bounce_map,
+    ex7_jacobian,
+    ex7_loop_eigenvalues,
+    ex7_period1_hits,
+    ex7_time_loop,
+)
+from lifter_lib.course.checks._ch08 import ex8_settle_bounces
 from lifter_lib.stability.bounce_map import ideal_crank
 
 
@@ -150,12 +158,12 @@ def settle_bounces_loop(apex, Hr, tol):
 
 
 RIGHT = [
-    (checks.ex7_period1_hits, period1_hits, lambda w, e, lk: period1_hits(w, e, lk)[::-1]),
-    (checks.ex7_bounce_map, my_bounce_map, bounce_map_other),
-    (checks.ex7_jacobian, jacobian, jacobian_rows),
-    (checks.ex7_loop_eigenvalues, loop_eigenvalues, loop_eigenvalues_other),
-    (checks.ex7_time_loop, time_loop, time_loop_other),
-    (checks.ex8_settle_bounces, settle_bounces, settle_bounces_loop),
+    (ex7_period1_hits, period1_hits, lambda w, e, lk: period1_hits(w, e, lk)[::-1]),
+    (ex7_bounce_map, my_bounce_map, bounce_map_other),
+    (ex7_jacobian, jacobian, jacobian_rows),
+    (ex7_loop_eigenvalues, loop_eigenvalues, loop_eigenvalues_other),
+    (ex7_time_loop, time_loop, time_loop_other),
+    (ex8_settle_bounces, settle_bounces, settle_bounces_loop),
 ]
 
 
@@ -188,7 +196,7 @@ def _with(fix):
     (_with(lambda x, s, y: np.r_[y[0] + 4 * np.pi, y[1:]]), "whole turns off"),
 ])
 def test_bounce_map_check_names_the_slips(wrong, words):
-    res = checks.ex7_bounce_map(wrong)
+    res = checks.check("7.3", wrong)
     assert not res and words in res.message and "tolerance" in res.message
     assert _student.STATUS["7.3"][0] is False
 
@@ -198,12 +206,12 @@ def test_bounce_map_check_names_the_slips(wrong, words):
     (lambda f, x, h=1e-6: 2 * jacobian(f, x, h), "divide by 2 h"),
 ])
 def test_jacobian_check_names_the_slips(wrong, words):
-    res = checks.ex7_jacobian(wrong)
+    res = checks.check("7.4", wrong)
     assert not res and words in res.message and "tolerance" in res.message
 
 
 def test_loop_eigenvalue_check_names_the_slips():
-    at_guess = checks.ex7_loop_eigenvalues(
+    at_guess = checks.check("7.5",
         lambda s: np.linalg.eigvals(jacobian(lambda x: st.bounce_map(x, s), st.orbit_guess(s))))
     assert not at_guess and "starting guess" in at_guess.message
 
@@ -211,7 +219,7 @@ def test_loop_eigenvalue_check_names_the_slips():
         F = lambda x: st.bounce_map(x, s) - x  # noqa: E731
         return np.linalg.eigvals(jacobian(F, fsolve(F, st.orbit_guess(s), xtol=1e-12)))
 
-    res = checks.ex7_loop_eigenvalues(residual)
+    res = checks.check("7.5", residual)
     assert not res and "1 too small" in res.message
     assert "LoopSetup(Hr=0.32" in res.message  # the case in one short line
 
@@ -225,15 +233,15 @@ def test_loop_eigenvalue_check_names_the_slips():
     (lambda gT, Kp, Ki, dt: 1 / 0, "raised ZeroDivisionError"),
 ])
 def test_time_loop_check_names_the_slips(wrong, words):
-    res = checks.ex7_time_loop(wrong)
+    res = checks.check("7.6", wrong)
     assert not res and words in res.message
 
 
 def test_period1_check_names_slips_even_when_the_count_differs():
-    res = checks.ex7_period1_hits(ch07._SLIPS[0][1])
+    res = checks.check("7.1", _ch07._SLIPS[0][1])
     assert not res and "upside down" in res.message
-    assert "degrees" in checks.ex7_period1_hits(lambda w, e, lk: np.degrees(period1_hits(w, e, lk))).message
-    assert "raised TypeError" in checks.ex7_period1_hits(lambda w, e: 0).message
+    assert "degrees" in checks.check("7.1", lambda w, e, lk: np.degrees(period1_hits(w, e, lk))).message
+    assert "raised TypeError" in checks.check("7.1", lambda w, e: 0).message
 
 
 def test_settle_check_names_the_wrong_end_and_the_missing_nan():
@@ -241,28 +249,28 @@ def test_settle_check_names_the_wrong_end_and_the_missing_nan():
         out = np.nonzero(np.abs(np.asarray(apex)[::-1] - Hr) > tol)[0]
         return 0 if out.size == 0 else int(out[0] + 1)
 
-    assert "wrong end" in checks.ex8_settle_bounces(wrong_end).message
-    assert "return nan" in checks.ex8_settle_bounces(ch08._slip_no_nan).message
-    res = checks.ex8_settle_bounces(lambda a, h: 0)
+    assert "wrong end" in checks.check("8.1", wrong_end).message
+    assert "return nan" in checks.check("8.1", _ch08._slip_no_nan).message
+    res = checks.check("8.1", lambda a, h: 0)
     assert "raised TypeError" in res.message
 
 
 def test_tolerated_e_error_check_reads_the_row_and_names_the_slips():
     grid = np.linspace(-0.12, 0.12, 7)
-    below, above, bad = ch08._tolerated(tuple(grid))
+    below, above, bad = _ch08._tolerated(tuple(grid))
     assert below >= 0.02 and bad > below  # the paper's -0.02 is tolerated
-    assert checks.ex8_tolerated_e_error(grid, below) and checks.ex8_tolerated_e_error(grid, -below)
-    res = checks.ex8_tolerated_e_error(grid, bad)
+    assert checks.check("8.2", grid, below) and checks.check("8.2", grid, -below)
+    res = checks.check("8.2", grid, bad)
     assert not res and "first error that fails" in res.message and "tolerance" in res.message
     if not np.isclose(above, below):
-        assert "side above nominal" in checks.ex8_tolerated_e_error(grid, above).message
-    assert "should hold 0" in checks.ex8_tolerated_e_error(grid + 0.01, below).message
+        assert "side above nominal" in checks.check("8.2", grid, above).message
+    assert "should hold 0" in checks.check("8.2", grid + 0.01, below).message
 
 
 @pytest.mark.parametrize(("call", "exercise"), [
-    (lambda: checks.ex7_lowest_crank_speed(1.0), "7.2"),
-    (lambda: checks.ex7_crank_window(0.3, st.crank_window(0.63)), "7.7"),
-    (lambda: checks.ex8_tolerated_e_error(np.linspace(-0.12, 0.12, 7), 0.3), "8.2"),
+    (lambda: checks.check("7.2", 1.0), "7.2"),
+    (lambda: checks.check("7.7", 0.3, st.crank_window(0.63)), "7.7"),
+    (lambda: checks.check("8.2", np.linspace(-0.12, 0.12, 7), 0.3), "8.2"),
 ])
 def test_numeric_checks_record_their_verdict_and_say_the_tolerance(call, exercise):
     res = call()
@@ -272,8 +280,8 @@ def test_numeric_checks_record_their_verdict_and_say_the_tolerance(call, exercis
 
 def test_lowest_crank_speed_names_the_factor_two():
     w = st.crank_window(0.63)[0]
-    assert "factor 2" in checks.ex7_lowest_crank_speed(w * np.sqrt(2)).message
-    assert "default rod" in checks.ex7_crank_window(0.3, st.crank_window(0.63)).message
+    assert "factor 2" in checks.check("7.2", w * np.sqrt(2)).message
+    assert "default rod" in checks.check("7.7", 0.3, st.crank_window(0.63)).message
 
 
 # ----- the guards of the chapters, read from their runs -------------------------------------------

@@ -14,7 +14,7 @@ import pytest
 from lifter_lib.control import rhc
 from lifter_lib.control.min_energy import coefficients
 from lifter_lib.course import checks
-from lifter_lib.course.checks import ch02, ch03
+from lifter_lib.course.checks import _ch02, _ch03
 from lifter_lib.machine.motor import Motor
 
 
@@ -44,9 +44,9 @@ student_plan = make_plan()
 
 
 def test_ex2_plan_accepts_a_typed_out_plan_and_the_library_backed_one():
-    assert checks.ex2_plan(student_plan)
-    library = ch02._plan_from(ch02._lib_c, lambda a: a)
-    assert checks.ex2_plan(library)
+    assert checks.check("2.0", student_plan)
+    library = _ch02._plan_from(_ch02._lib_c, lambda a: a)
+    assert checks.check("2.0", library)
 
 
 @pytest.mark.parametrize("wrong, slip", [
@@ -57,7 +57,7 @@ def test_ex2_plan_accepts_a_typed_out_plan_and_the_library_backed_one():
     (make_plan(arrays=False), "array of times"),
 ])
 def test_ex2_plan_rejects_the_misprints_and_names_them(wrong, slip):
-    res = checks.ex2_plan(wrong)
+    res = checks.check("2.0", wrong)
     assert not res and slip in res.message, res.message
 
 
@@ -69,7 +69,7 @@ def test_ex2_plan_rejects_badly_shaped_answers_with_a_message():
         ("plan", "your function itself"),
     ]
     for wrong, words in cases:
-        res = checks.ex2_plan(wrong)
+        res = checks.check("2.0", wrong)
         assert not res and words in res.message, res.message
 
 
@@ -78,7 +78,7 @@ def test_ex2_plan_a_plan_right_only_for_long_horizons_is_caught():
     def clipped(x0, xf, T, a=1.0):
         return student_plan(x0, xf, max(T, 1e-3), a)
 
-    res = checks.ex2_plan(clipped)
+    res = checks.check("2.0", clipped)
     assert not res and "T = 0.0002 s" in res.message, res.message
 
 
@@ -87,14 +87,14 @@ def test_ex2_plan_lets_a_stub_raise():
         raise NotImplementedError()
 
     with pytest.raises(NotImplementedError):
-        checks.ex2_plan(stub)
+        checks.check("2.0", stub)
 
 
 def test_ex2_plan_wrong_answers_are_all_rejected():
-    wrongs = ch02.ex2_plan.wrong_answers(student_plan)
+    wrongs = _ch02.ex2_plan.wrong_answers(student_plan)
     assert len(wrongs) >= 3
     for (w,) in wrongs:
-        assert not checks.ex2_plan(w)
+        assert not checks.check("2.0", w)
 
 
 # ----- a student's controller (Chapter 3), right and wrong ----------------------------------------
@@ -154,8 +154,8 @@ def drive(controller, plant, x0, yT, vT, T, **kw):
 
 
 def test_ex3_controller_accepts_a_typed_out_controller_and_the_library():
-    assert checks.ex3_controller(student_controller)
-    assert checks.ex3_controller(ch03._library_controller)
+    assert checks.check("3.0", student_controller)
+    assert checks.check("3.0", _ch03._library_controller)
 
 
 def test_the_typed_out_controller_reproduces_figs_6_and_7():
@@ -177,10 +177,10 @@ def test_the_typed_out_controller_reproduces_figs_6_and_7():
     (make_controller(every_sample=True), "you re-plan at t ="),
     (make_controller(ignore_t0=True), "you re-plan at t = [0,"),
     (make_controller(no_return=True), "return replans"),
-    (make_controller(plan=make_plan(c2_sign=-1.0)), "does checks.ex2_plan(plan) accept"),
+    (make_controller(plan=make_plan(c2_sign=-1.0)), "does checks.check('2.0', plan) accept"),
 ])
 def test_ex3_controller_rejects_plausible_wrong_controllers_and_names_the_slip(wrong, slip):
-    res = checks.ex3_controller(wrong)
+    res = checks.check("3.0", wrong)
     assert not res and slip in res.message, res.message
     assert "case " in res.message and "t_final" in res.message      # the setting is shown
 
@@ -196,7 +196,7 @@ def test_ex3_controller_rejects_answers_that_are_not_generators():
 
     for wrong, words in ((lambda *a, **k: [1.0, 2.0], "generator"), (lambda *a, **k: [][1], "IndexError"),
                          (42, "your function itself"), (forever, "still yields inputs"), (nan, "NaN")):
-        res = checks.ex3_controller(wrong)
+        res = checks.check("3.0", wrong)
         assert not res and words in res.message, res.message
 
 
@@ -206,7 +206,7 @@ def test_ex3_controller_calls_a_function_returning_none_once():
     def none(*args, **kwargs):
         calls.append(args)
 
-    res = checks.ex3_controller(none)
+    res = checks.check("3.0", none)
     assert not res and "returned None" in res.message and len(calls) <= 2
 
 
@@ -215,14 +215,14 @@ def test_ex3_controller_lets_a_stub_raise():
         raise NotImplementedError()
 
     with pytest.raises(NotImplementedError):
-        checks.ex3_controller(stub)
+        checks.check("3.0", stub)
 
 
 def test_ex3_controller_wrong_answers_are_all_rejected():
-    wrongs = ch03.ex3_controller.wrong_answers(student_controller)
+    wrongs = _ch03.ex3_controller.wrong_answers(student_controller)
     assert len(wrongs) >= 3
     for (w,) in wrongs:
-        assert not checks.ex3_controller(w)
+        assert not checks.check("3.0", w)
 
 
 # ----- the numeric exercises -----------------------------------------------------------------------
@@ -231,9 +231,9 @@ def test_ex2_start_hold_error_accepts_the_closed_form_prediction():
     sc = rhc.FIG7
     C1, _ = coefficients(*sc.x0, sc.yT, sc.vT, sc.T, sc.a)
     predicted = sc.a**2 * C1 * sc.ts * sc.T / 2
-    assert checks.ex2_start_hold_error(predicted)
-    assert not checks.ex2_start_hold_error(-predicted)
-    assert not checks.ex2_start_hold_error(0.0)               # the mid-sample hold's error
+    assert checks.check("2.3", predicted)
+    assert not checks.check("2.3", -predicted)
+    assert not checks.check("2.3", 0.0)               # the mid-sample hold's error
 
 
 def test_ex3_smallest_N_matches_an_independent_scan():
@@ -241,9 +241,9 @@ def test_ex3_smallest_N_matches_an_independent_scan():
     errs = {N: abs(rhc.shrinking_horizon(Motor(alpha=sc.alpha, ts=sc.ts), sc.x0, sc.yT, sc.vT, sc.T,
                                          N=N, a_model=sc.a).final_speed_error) / sc.vT for N in range(1, 40)}
     smallest = min(N for N, e in errs.items() if e <= 0.01)
-    assert checks.ex3_smallest_N(1.0, smallest)
+    assert checks.check("3.2", 1.0, smallest)
     for wrong in (smallest - 1, smallest + 1, 20):
-        assert not checks.ex3_smallest_N(1.0, wrong)
+        assert not checks.check("3.2", 1.0, wrong)
 
 
 def test_ex3_error_ratio_and_last_gain_against_the_student_functions():
@@ -251,10 +251,10 @@ def test_ex3_error_ratio_and_last_gain_against_the_student_functions():
     args = (sc.plant(), sc.x0, sc.yT, sc.vT, sc.T)
     ratio = (drive(student_controller, *args, N=10).final_speed_error
              / drive(student_controller, *args, scheme="classical").final_speed_error)
-    assert checks.ex3_error_ratio(0.9, ratio)
-    assert not checks.ex3_error_ratio(0.9, 1 / ratio)
+    assert checks.check("3.3", 0.9, ratio)
+    assert not checks.check("3.3", 0.9, 1 / ratio)
     tau = rhc.FIG7.T / 10
     slope = [(student_plan((0, v), (0, 0), tau)(tau)[0] - student_plan((0, v), (0, 0), tau)(0.0)[0]) / tau
              for v in (0.0, 1.0)]
-    assert checks.ex3_last_gain(10, slope[1] - slope[0])
-    assert not checks.ex3_last_gain(4, slope[1] - slope[0])
+    assert checks.check("3.1", 10, slope[1] - slope[0])
+    assert not checks.check("3.1", 4, slope[1] - slope[0])

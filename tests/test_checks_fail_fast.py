@@ -7,15 +7,15 @@ import inspect
 
 import pytest
 
-from lifter_lib.course import checks
+from lifter_lib.course.checks._base import EXERCISES
 
 
 def _one_answer_checks():
-    for name, fn in checks.exercise_checks().items():
+    for key, fn in EXERCISES.items():
         params = inspect.signature(fn).parameters.values()
         required = [p for p in params if p.default is p.empty and p.kind is not p.VAR_POSITIONAL]
         if len(required) == 1:
-            yield pytest.param(fn, id=name)
+            yield pytest.param(fn, id=key)
 
 
 @pytest.mark.parametrize("check", list(_one_answer_checks()))

@@ -16,7 +16,10 @@ import pytest
 from lifter_lib import robustness
 from lifter_lib.ball import G
 from lifter_lib.course import checks
-from lifter_lib.course.checks import ch01, ch07, ch08
+from lifter_lib.course.checks import _ch01, _ch07, _ch08
+from lifter_lib.course.checks._ch01 import ex1_plate_height
+from lifter_lib.course.checks._ch07 import ex7_period1_hits
+from lifter_lib.course.checks._ch08 import ex8_settle_bounces
 from lifter_lib.machine.linkage import Linkage, plate_motion
 from lifter_lib.sim import preset, simulate
 from lifter_lib.stability.open_loop import crank_window
@@ -29,19 +32,19 @@ def plate_height(theta, L, L1, L2):
 
 
 def test_plate_height_check_accepts_eq1():
-    res = checks.ex1_plate_height(plate_height)
+    res = checks.check("1.1", plate_height)
     assert res and "other linkages" in res.message
 
 
 @pytest.mark.parametrize("slip, words", [
-    (ch01._slip_sign, "sign under the arccos"),
-    (ch01._slip_degrees, "degrees and radians"),
-    (ch01._slip_branch, "wrong branch"),
-    (ch01._slip_swapped, "swapped"),
-    (ch01._slip_displacement, "displacement"),
+    (_ch01._slip_sign, "sign under the arccos"),
+    (_ch01._slip_degrees, "degrees and radians"),
+    (_ch01._slip_branch, "wrong branch"),
+    (_ch01._slip_swapped, "swapped"),
+    (_ch01._slip_displacement, "displacement"),
 ])
 def test_plate_height_check_names_each_slip(slip, words):
-    res = checks.ex1_plate_height(slip)
+    res = checks.check("1.1", slip)
     assert not res and words in res.message
 
 
@@ -49,18 +52,18 @@ def test_plate_height_check_other_failures_are_one_line():
     def scalar_only(theta, L, L1, L2):
         return L1 * math.sin(theta) + L2 * math.sqrt(1 - (L / L2 - L1 / L2 * math.cos(theta)) ** 2)
 
-    res = checks.ex1_plate_height(scalar_only)
+    res = checks.check("1.1", scalar_only)
     assert not res and "raised TypeError" in res.message and "np.sin" in res.message
-    assert "pass your function itself" in checks.ex1_plate_height(0.19).message
-    assert not checks.ex1_plate_height(lambda th, L, L1, L2: np.zeros(3))
-    assert not checks.ex1_plate_height(lambda th, L, L1, L2: plate_height(th, L, L1, L2) + 1e-9)
+    assert "pass your function itself" in checks.check("1.1", 0.19).message
+    assert not checks.check("1.1", lambda th, L, L1, L2: np.zeros(3))
+    assert not checks.check("1.1", lambda th, L, L1, L2: plate_height(th, L, L1, L2) + 1e-9)
 
 
 def test_function_checks_let_the_stub_stop_the_notebook():
     def stub(*args):
         raise NotImplementedError()
 
-    for check in (checks.ex1_plate_height, checks.ex7_period1_hits, checks.ex8_settle_bounces):
+    for check in (ex1_plate_height, ex7_period1_hits, ex8_settle_bounces):
         with pytest.raises(NotImplementedError):
             check(stub)
 
@@ -69,9 +72,9 @@ def test_accel_at_middle_names_the_sign():
     k = Linkage()
     a = plate_motion(k.theta_from_displacement(k.stroke / 2), 16.0, 0.0, *k.dims)[2]
     assert a > 0  # the plate is still speeding up at the middle (Exercise 1.5's answer)
-    assert checks.ex1_accel_at_middle(16.0, a)
-    assert "sign" in checks.ex1_accel_at_middle(16.0, -a).message
-    assert not checks.ex1_accel_at_middle(16.0, a * 16.0)
+    assert checks.check("1.5", 16.0, a)
+    assert "sign" in checks.check("1.5", 16.0, -a).message
+    assert not checks.check("1.5", 16.0, a * 16.0)
 
 
 def test_longer_rods_tend_to_the_crank_diameter():
@@ -91,42 +94,42 @@ def period1_hits(omega, e, lk):
 
 
 def test_period1_check_accepts_a_sampled_root_finder():
-    assert checks.ex7_period1_hits(period1_hits)
-    assert checks.ex7_period1_hits(lambda w, e, lk: period1_hits(w, e, lk)[::-1])  # any order
+    assert checks.check("7.1", period1_hits)
+    assert checks.check("7.1", lambda w, e, lk: period1_hits(w, e, lk)[::-1])  # any order
 
 
 @pytest.mark.parametrize("i, words", [(0, "upside down"), (1, "a factor 2"), (2, "a factor 1/2"),
                                        (3, "e where"), (4, "degrees")])
 def test_period1_check_names_each_slip(i, words):
-    wrong = ch07.ex7_period1_hits.wrong_answers(period1_hits)[i][0]
-    res = checks.ex7_period1_hits(wrong)
+    wrong = _ch07.ex7_period1_hits.wrong_answers(period1_hits)[i][0]
+    res = checks.check("7.1", wrong)
     assert not res and words in res.message
 
 
 def test_period1_check_counts_missing_and_extra_hits():
-    assert "shape (0,)" in checks.ex7_period1_hits(lambda w, e, lk: np.array([])).message
-    extra = checks.ex7_period1_hits(lambda w, e, lk: np.r_[period1_hits(w, e, lk), period1_hits(w, e, lk) + 2 * np.pi])
+    assert "shape (0,)" in checks.check("7.1", lambda w, e, lk: np.array([])).message
+    extra = checks.check("7.1", lambda w, e, lk: np.r_[period1_hits(w, e, lk), period1_hits(w, e, lk) + 2 * np.pi])
     assert "rising branch" in extra.message
-    assert "raised" in checks.ex7_period1_hits(lambda w, e: 0).message
+    assert "raised" in checks.check("7.1", lambda w, e: 0).message
 
 
 def test_period1_cases_cover_no_orbit_and_two_orbits():
-    counts = [len(ch07._hits(w, e, lk)) for w, e, lk in ch07._UNSEEN_ORBITS]
+    counts = [len(_ch07._hits(w, e, lk)) for w, e, lk in _ch07._UNSEEN_ORBITS]
     assert 0 in counts and 2 in counts
 
 
 def test_crank_window_check():
     lo, hi = crank_window(0.63, linkage=Linkage(L2=0.3))
-    assert checks.ex7_crank_window(0.3, (lo, hi))
-    assert "lowest speed first" in checks.ex7_crank_window(0.3, (hi, lo)).message
-    assert not checks.ex7_crank_window(0.3, crank_window(0.63))
+    assert checks.check("7.7", 0.3, (lo, hi))
+    assert "lowest speed first" in checks.check("7.7", 0.3, (hi, lo)).message
+    assert not checks.check("7.7", 0.3, crank_window(0.63))
     assert lo > crank_window(0.63)[0] and hi > crank_window(0.63)[1]  # Exercise 7.7: the window moves up
 
 
 def test_unstable_gain_scale_is_where_the_spectral_radius_crosses_one():
-    s = ch07._unstable_scale()
-    assert ch07._spectral_radius(s * 0.99) < 1.0 < ch07._spectral_radius(s * 1.01)
-    assert checks.ex7_unstable_gain_scale(s) and not checks.ex7_unstable_gain_scale(s + 0.05)
+    s = _ch07._unstable_scale()
+    assert _ch07._spectral_radius(s * 0.99) < 1.0 < _ch07._spectral_radius(s * 1.01)
+    assert checks.check("7.8", s) and not checks.check("7.8", s + 0.05)
 
 
 # ----- Chapter 8: settling, tolerated e error, voltage limit ------------------------------------------
@@ -141,26 +144,26 @@ def settle_bounces(apex, Hr, tol):
 
 
 def test_settle_check_accepts_and_names_each_slip():
-    assert checks.ex8_settle_bounces(settle_bounces)
-    for (slip,), (_, what) in zip(ch08.ex8_settle_bounces.wrong_answers(settle_bounces), ch08._SETTLE_SLIPS,
+    assert checks.check("8.1", settle_bounces)
+    for (slip,), (_, what) in zip(_ch08.ex8_settle_bounces.wrong_answers(settle_bounces), _ch08._SETTLE_SLIPS,
                                   strict=True):
-        res = checks.ex8_settle_bounces(slip)
+        res = checks.check("8.1", slip)
         assert not res and res.message.endswith("Likely: " + what + ".") and "tolerance" in res.message
-    assert "raised" in checks.ex8_settle_bounces(lambda a, h: 0).message
+    assert "raised" in checks.check("8.1", lambda a, h: 0).message
 
 
 def test_settle_cases_cover_zero_nan_and_counts():
-    want = [ch08._library_settle(*c) for c in ch08._unseen_sequences()]
+    want = [_ch08._library_settle(*c) for c in _ch08._unseen_sequences()]
     assert 0.0 in want and any(math.isnan(w) for w in want) and any(w > 3 for w in want if not math.isnan(w))
 
 
 def test_lowest_voltage_is_the_last_limit_that_keeps_the_ball():
-    u = ch08._lowest_voltage()
+    u = _ch08._lowest_voltage()
     base = preset("fig11")
     assert simulate(replace(base, motor=replace(base.motor, u_max=u))).status == "lifting"
     below = simulate(replace(base, motor=replace(base.motor, u_max=u - 10.0)))
     assert below.status == "lost"
-    assert checks.ex8_lowest_voltage(u) and not checks.ex8_lowest_voltage(u - 10.0)
+    assert checks.check("8.3", u) and not checks.check("8.3", u - 10.0)
 
 
 def test_success_maps_share_one_batch_and_match_separate_maps():

@@ -85,8 +85,8 @@ def test_chapter_has_at_least_three_exercises_and_checked_solutions(path):
     sols = [c for c in nb.cells if SOLUTION_TAG in c.metadata.get("tags", []) and BEGIN in c.source]
     assert sols, f"{path.name}: no solution cell (tagged '{SOLUTION_TAG}', with {BEGIN})"
     checked = [c for c in sols if c.cell_type == "code"
-               and re.search(r"\bchecks\.ex\w+\(", c.source.split(END)[-1])]
-    assert checked, f"{path.name}: no solution cell ends with a checks.ex...() call after {END}"
+               and re.search(r"\bchecks\.check\(\"\d+\.\w+\",", c.source.split(END)[-1])]
+    assert checked, f"{path.name}: no solution cell ends with a checks.check('N.M', ...) call after {END}"
 
 
 def test_the_student_versions_hold_no_course_asserts():

@@ -60,8 +60,8 @@ def test_solution_run_records_check_calls_and_their_wrong_answers(solution_runs,
         v4.new_code_cell("def height(theta, L, L1, L2):\n"
                          "    return L1 * np.sin(theta) + L2 * np.sin(np.arccos(L / L2 - L1 / L2 * np.cos(theta)))"),
         v4.new_markdown_cell("Predict, then run."),
-        v4.new_code_cell("checks.ex1_plate_height(height)"),
-        v4.new_code_cell("checks.ex1_stroke(0.05)"))
+        v4.new_code_cell("checks.check('1.1', height)"),
+        v4.new_code_cell("checks.check('1.2', 0.05)"))
     run = solution_runs(path)
     assert run is solution_runs(path) and run.errors == []
     assert [(r["check"], r["ok"], r["is_result"]) for r in run.checks] == [

@@ -1,7 +1,7 @@
 """The reference stays out of sight: in every student version, no cell before an exercise's check
 imports or calls the library function that does that exercise's job.
 
-The table names, for each check, the library functions that would give the exercise away. A cell
+The table names, for each exercise's check, the library functions that would give the exercise away. A cell
 "uses" one when it imports it from lifter_lib or reaches it as an attribute (``rhc.shrinking_horizon``,
 ``lk.height``); a student's own function of the same name, called plainly, is not a use.
 """
@@ -17,19 +17,19 @@ from instructor_support import repo_notebooks
 from lifter_lib.course.student import student_notebook
 
 GIVE_AWAY = {
-    "ex1_plate_height": {"plate_motion", "plate_height", "plate_state"},
-    "ex2_plan": {"MinEnergyPlan", "coefficients", "plan_input", "plan_state"},
-    "ex3_controller": {"shrinking_horizon", "constant_horizon", "open_loop", "Controller2", "controller2"},
-    "ex4_impacts": {"detect_impacts", "analyze", "envelope"},
-    "ex4_e_interval": {"fit_log_intervals", "restitution"},
-    "ex5_flight": {"flight"},
-    "ex5_impact": {"impact"},
-    "ex5_next_hit": {"next_hit", "next_hits"},
-    "ex6_feedforward": {"feedforward_speed"},
-    "ex6_controller1": {"next_targets", "step", "feedforward_speed"},
-    "ex7_period1_hits": {"crank_period1"},
-    "ex7_bounce_map": {"bounce_map"},
-    "ex7_loop_eigenvalues": {"analyse_loop", "controller1_eigenvalues"},
+    "1.1": {"plate_motion", "plate_height", "plate_state"},
+    "2.0": {"MinEnergyPlan", "coefficients", "plan_input", "plan_state"},
+    "3.0": {"shrinking_horizon", "constant_horizon", "open_loop", "Controller2", "controller2"},
+    "4.1": {"detect_impacts", "analyze", "envelope"},
+    "4.2": {"fit_log_intervals", "restitution"},
+    "5.1": {"flight"},
+    "5.2": {"impact"},
+    "5.3": {"next_hit", "next_hits"},
+    "6.3": {"feedforward_speed"},
+    "6.6": {"next_targets", "step", "feedforward_speed"},
+    "7.1": {"crank_period1"},
+    "7.3": {"bounce_map"},
+    "7.5": {"analyse_loop", "controller1_eigenvalues"},
 }
 
 
@@ -50,7 +50,7 @@ def _uses(source: str) -> set[str]:
 
 
 def _check_calls(source: str) -> set[str]:
-    return {name for name in GIVE_AWAY if f"checks.{name}(" in source}
+    return {key for key in GIVE_AWAY if f'checks.check("{key}",' in source}
 
 
 @pytest.mark.parametrize("path", repo_notebooks(), ids=lambda p: p.name)

@@ -159,13 +159,13 @@ def test_report_rows():
 
 
 def test_checks():
-    assert checks.ex3_last_gain(10, 6 / 0.05**2)
-    assert not checks.ex3_last_gain(10, -6 / 0.05**2)
-    assert checks.ex2_input_ratio(0.5)
+    assert checks.check("3.1", 10, 6 / 0.05**2)
+    assert not checks.check("3.1", 10, -6 / 0.05**2)
+    assert checks.check("2.2", 0.5)
     p = MinEnergyPlan(*rhc.FIG7.x0, rhc.FIG7.yT, rhc.FIG7.vT, 0.5)
     t = np.linspace(0, 0.5, 200001)
-    assert checks.ex2_energy(np.trapezoid(p.input(t) ** 2, t))
-    assert not checks.ex2_energy(2 * p.energy)
+    assert checks.check("2.1", np.trapezoid(p.input(t) ** 2, t))
+    assert not checks.check("2.1", 2 * p.energy)
 
 
 def test_widget_settings_out_of_range_raise_a_message():

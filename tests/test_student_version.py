@@ -63,7 +63,7 @@ def discussion_chapter(folder: Path) -> Path:
         v4.new_code_cell("from lifter_lib import Linkage\nfrom lifter_lib.course import checks\n\nk = Linkage()"),
         v4.new_markdown_cell("**Exercise 98.1 (computed).** Compute the stroke of the plate."),
         v4.new_code_cell("### BEGIN SOLUTION\nstroke = k.y_max - k.y_min\nprint(f'{stroke * 1e3:.1f} mm')\n"
-                         "### END SOLUTION\nchecks.ex1_stroke(stroke)", metadata={"tags": [SOLUTION_TAG]}),
+                         "### END SOLUTION\nchecks.check('1.2', stroke)", metadata={"tags": [SOLUTION_TAG]}),
         v4.new_markdown_cell("*Discussion.* The stroke is 57.9 mm, a little more than twice the crank "
                              "(2 x 25 = 50 mm), because the rod tilts while it turns.", metadata=disc),
         v4.new_markdown_cell("*Rubric.* Full marks for 57.9 mm with its unit; half marks for 0.0579 alone.",
@@ -158,11 +158,11 @@ def _sol(src):
 
 def test_stub_keeps_lines_around_the_region_and_indentation():
     nb = _nb(_sol("def f(x):\n    ### BEGIN SOLUTION\n    return 2 * x\n    ### END SOLUTION\n"
-                  "checks.ex1_stroke(f(1))"))
+                  "checks.check('1.2', f(1))"))
     out, n = student_notebook(nb, "t.ipynb")
     assert n == 1
     assert out.cells[0].source == ("def f(x):\n    # YOUR CODE HERE\n    raise NotImplementedError()\n"
-                                   "checks.ex1_stroke(f(1))")
+                                   "checks.check('1.2', f(1))")
     assert nb.cells[0].source.count("return 2 * x") == 1  # input untouched
 
 

@@ -3,7 +3,7 @@
 For an nbgrader course's ``source/ASSIGNMENT/`` folder (cell metadata schema 3): a ``solution``
 code cell becomes an autograded answer cell up to its check call, and the check moves to a locked
 test cell worth :data:`TEST_POINTS` that asserts its verdict (a wrong answer's falsy
-:class:`~lifter_lib.course.checks.CheckResult` fails it); each run of ``discussion`` cells becomes
+:func:`~lifter_lib.course.checks.check` result fails it); each run of ``discussion`` cells becomes
 one hand-graded markdown answer cell (:data:`DISCUSSION_POINTS`) holding the model answer. Every
 ``grade_id`` is unique and matches ``^[a-zA-Z0-9_-]*$``.
 """
@@ -19,7 +19,7 @@ from .student import BEGIN, DISCUSSION_TAG, END, SOLUTION_TAG, student_notebook
 
 TEST_POINTS = 1
 DISCUSSION_POINTS = 2
-_CHECK = re.compile(r"checks\.(\w+)\s*\(")
+_CHECK = re.compile(r"checks\.check\(\s*[\"']([\w.]+)[\"']")
 
 
 def _meta(grade_id: str, *, solution=False, grade=False, locked=False, points=None) -> dict:
@@ -43,13 +43,13 @@ def _split(source: str, where: str) -> tuple[str, str | None, str | None]:
     except SyntaxError:
         raise LifterError(f"{where}: the check after '{END}' is not valid Python") from None
     if not isinstance(last, ast.Expr):
-        raise LifterError(f"{where}: the cell must end with the check call, e.g. checks.exN_name(...)")
+        raise LifterError(f"{where}: the cell must end with the check call, e.g. checks.check(\"1.2\", answer)")
     tl = tail.splitlines()
     call = "\n".join(tl[last.lineno - 1:last.end_lineno])
     test = tl[:last.lineno - 1] + [f"verdict = {call}", "assert verdict, verdict  # a wrong answer fails this cell",
                                    "verdict"]
     name = _CHECK.match(call.strip())
-    return "\n".join(lines[:start]).rstrip(), "\n".join(test), name.group(1) if name else None
+    return "\n".join(lines[:start]).rstrip(), "\n".join(test), "ex" + name.group(1).replace(".", "_") if name else None
 
 
 def _id_maker():

@@ -150,7 +150,7 @@ def _parse(source: str):
 
 
 def _is_solution(cell) -> bool:
-    return "solution" in cell.get("metadata", {}).get("tags", []) or "checks.ex" in cell.source
+    return "solution" in cell.get("metadata", {}).get("tags", []) or "checks.check(" in cell.source
 
 
 def _is_stub(node: ast.FunctionDef) -> bool:
@@ -321,7 +321,7 @@ class Parts:
         return not_ready
 
     def names(self) -> dict:
-        """simulate's keyword -> (your function's name, its exercise), for :func:`checks.lifter_run`.
+        """simulate's keyword -> (your function's name, its exercise), for ``checks.check("9.run", ...)``.
 
         Returns
         -------

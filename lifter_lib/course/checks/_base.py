@@ -1,5 +1,5 @@
-"""What every exercise check is built from: the result type, the numeric comparison, and the
-marker for a check's wrong answers."""
+"""What every exercise check is built from: the verdict, the numeric comparison and the registry
+that :func:`check` reads (each chapter module registers its checks with :func:`exercise`)."""
 
 from __future__ import annotations
 
@@ -7,18 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _student
+
 
 @dataclass(frozen=True)
 class CheckResult:
-    """The verdict of an exercise check: truthy when the answer is right.
-
-    Parameters
-    ----------
-    ok : bool
-        Whether the answer is right.
-    message : str
-        One line for the student: what matched, or what is off and the likely slip.
-    """
+    """The verdict of an exercise check: truthy when the answer is right, with one line for the student."""
 
     ok: bool
     message: str
@@ -36,34 +30,16 @@ class CheckResult:
         return ("**✅ Correct:** " if self.ok else "**❌ Not yet:** ") + self.message
 
 
+def verdict(failure: str | None, right: str) -> CheckResult:
+    """Right (saying ``right``) when ``failure`` is None, else wrong saying ``failure``."""
+    return CheckResult(failure is None, right if failure is None else failure)
+
+
 def close_to(answer, expected, *, rel=1e-3, abs_=0.0, what="your answer", hint="") -> CheckResult:
-    """Generic numeric check: ``answer`` within ``rel`` (relative) or ``abs_`` of ``expected``.
+    """``answer`` within ``rel`` (relative) or ``abs_`` of ``expected``, same shape, all finite.
 
-    Parameters
-    ----------
-    answer : object
-        The student's answer: a number or an array of numbers (anything else is a wrong answer).
-    expected : float or array_like
-        The library's value.
-    rel, abs_ : float, optional
-        Relative and absolute tolerance (>= 0), as in :func:`numpy.allclose`.
-    what : str, optional
-        What the answer is, for the message.
-    hint : str, optional
-        Added to the message when the answer is wrong.
-
-    Returns
-    -------
-    CheckResult
-        Right when every element of ``answer`` is finite and within the tolerance of ``expected``
-        (same shape).
-
-    Examples
-    --------
     >>> close_to(0.0579, 0.05791, what="the stroke [m]")
     ✅ Correct: the stroke [m] matches (0.05791).
-    >>> bool(close_to("a lot", 0.05791))
-    False
     """
     e = np.asarray(expected, dtype=float)
     if answer is None:
@@ -78,48 +54,80 @@ def close_to(answer, expected, *, rel=1e-3, abs_=0.0, what="your answer", hint="
     if not np.all(np.isfinite(a)):
         return CheckResult(False, f"{what} contains NaN or infinity. {hint}".strip())
     if np.allclose(a, e, rtol=rel, atol=abs_):
-        return CheckResult(True, f"{what} matches ({_short(e)}).")
+        return CheckResult(True, f"{what} matches ({_student.short(e, 4)}).")
     tol = f"relative {rel:g}" + (f", absolute {abs_:g}" if abs_ else "")
-    return CheckResult(False, f"{what} = {_short(a)} is off by more than the tolerance ({tol}). {hint}".strip())
+    return CheckResult(False, f"{what} = {_student.short(a, 4)} is off by more than the tolerance ({tol}). "
+                              f"{hint}".strip())
 
 
-def call_student(fn, *args):
-    """``(fn(*args), None)``, or ``(None, exception)`` when the student's function raised."""
-    try:
-        return fn(*args), None
-    except NotImplementedError:
-        raise
-    except Exception as exc:  # noqa: BLE001 - the student's code may fail in any way
-        return None, exc
+def tolerance(rel=0.0, abs_=0.0) -> str:
+    """``"(tolerance rel 0.001 and abs 0.02)"`` for a hint."""
+    return "(tolerance " + " and ".join(t for t in (f"rel {rel:g}" if rel else "", f"abs {abs_:g}" if abs_ else "")
+                                        if t) + ")"
 
 
-def _short(x) -> str:
-    x = np.asarray(x, dtype=float)
-    if x.ndim == 0:
-        return f"{float(x):.6g}"
-    return np.array2string(x, precision=4, threshold=6)
+def number(name: str, answer, expected, *, rel: float, abs_: float = 0.0, what: str, hint: str = "",
+           slips=()) -> CheckResult:
+    """A numeric answer against ``expected``: says too large or too small, and the slip ``(value, hint)`` it matches."""
+    tol = f"rel {rel:g}" + (f", abs {abs_:g}" if abs_ else "")
+    if answer is None or callable(answer) or isinstance(answer, (str, bytes, dict)):
+        return CheckResult(False, f"`{name}` is {_student.describe(answer)}; it should be a number, {what}"
+                                  + (" (was it assigned? a function that prints returns None)" if answer is None else ""))
+    res = close_to(answer, expected, rel=rel, abs_=abs_, what=what)
+    if not res and np.shape(answer) == np.shape(expected) and np.all(np.isfinite(np.asarray(answer, float))):
+        a, e = np.asarray(answer, dtype=float), np.asarray(expected, dtype=float)
+        way = ("too large" if a > e else "too small") if a.ndim == 0 else "off"
+        likely = next((h for v, h in slips if np.allclose(a, v, rtol=max(rel, 1e-6), atol=abs_)), "")
+        return CheckResult(False, f"{what} = {_student.short(a)} is {way} (tolerance {tol}). "
+                                  + (f"Likely: {likely}." if likely else hint))
+    return res if res else CheckResult(False, f"{res.message} {hint}".strip())
 
 
-def wrong_answers(make):
-    """Decorator: ``make(*args)`` returns argument tuples that the check must reject.
+# ----- the registry ----------------------------------------------------------------------------------
+#: exercise key ("6.2") -> its check; each check has ``what``, the student's name for the answer.
+EXERCISES: dict = {}
+
+
+def exercise(key: str, what: str | None, wrong=None, slips=None):
+    """Decorator: register the check of Exercise ``key``; ``wrong`` (or ``slips``, each a wrong
+    function) makes its wrong answers, ``wrong(*args)`` -> argument tuples it must reject."""
+    def register(fn):
+        fn.exercise, fn.what = key, what
+        if slips is not None:
+            fn.wrong_answers = lambda *args, **kwargs: [(s,) for s, _ in slips]
+        elif wrong is not None:
+            fn.wrong_answers = wrong
+        EXERCISES[key] = fn
+        return fn
+    return register
+
+
+def check(exercise: str, *args, **kwargs) -> CheckResult:
+    """Check your answer to an exercise: ``checks.check("6.2", my_prediction)``.
 
     Parameters
     ----------
-    make : callable
-        ``make(*args)``, where ``args`` are the arguments of a call that the check accepted in
-        the solution notebook, returns a list of argument tuples.
+    exercise : str
+        The exercise's number as the chapter prints it, e.g. ``"1.2"`` (``"9.run"``: the whole run
+        of Chapter 9).
+    *args, **kwargs
+        What the exercise's check cell passes: your function or your value, and any setting it names.
 
     Returns
     -------
-    callable
-        The decorator: it sets the check's ``wrong_answers`` attribute to ``make``.
+    CheckResult
+        Truthy when right; it shows itself as one line, with what is off and the likely slip when
+        it is not.
     """
-
-    def mark(fn):
-        fn.wrong_answers = make
-        return fn
-
-    return mark
-
-
-__all__ = ["CheckResult", "close_to", "wrong_answers"]
+    fn = EXERCISES.get(exercise) if isinstance(exercise, str) else None
+    if fn is None:
+        chapter = str(exercise).split(".")[0]
+        same = sorted((k for k in EXERCISES if k.split(".")[0] == chapter), key=lambda k: k.zfill(6))
+        known = (f"Chapter {chapter}'s checked exercises are {', '.join(same)}" if same
+                 else f"the checked exercises are {', '.join(EXERCISES)}")
+        return CheckResult(False, f"there is no check for exercise {exercise!r}: {known} "
+                                  "(give the number as a string, checks.check(\"1.2\", answer)).")
+    res = fn(*args, **kwargs)
+    if fn.what is not None:
+        _student.record(exercise, fn.what, res.ok)
+    return res

@@ -117,20 +117,21 @@ def as_numbers(value, shape, *, name: str = "your function", what: str = "it"):
         want = "one number" if shape == () else f"shape {tuple(shape)}"
         raise StudentFailure(f"{name} returned {describe(value)} for {what}; it should be {want}")
     if not np.all(np.isfinite(a)):
-        raise StudentFailure(f"{name} returned NaN or infinity for {what} ({_short(a)})")
+        raise StudentFailure(f"{name} returned NaN or infinity for {what} ({short(a)})")
     return a
 
 
-def _short(x) -> str:
+def short(x, precision=5) -> str:
+    """A number, or an array shortened, for a message."""
     x = np.asarray(x, dtype=float)
-    return f"{float(x):.6g}" if x.ndim == 0 else np.array2string(x, precision=5, threshold=6)
+    return f"{float(x):.6g}" if x.ndim == 0 else np.array2string(x, precision=precision, threshold=6)
 
 
 def show_case(case: dict) -> str:
     """``h0 = 0.021, v0 = 1.87`` from ``{"h0": 0.021, "v0": 1.87}``, arrays shortened."""
     def one(v):
         if isinstance(v, np.ndarray) or isinstance(v, (int, float, np.number)):
-            return _short(v)
+            return short(v)
         return v.__name__ if callable(v) and hasattr(v, "__name__") else repr(v)
     return ", ".join(f"{k} = {one(v)}" for k, v in case.items())
 
@@ -149,7 +150,7 @@ def first_failure(fn, cases, reference, *, name, rel=1e-9, abs_=1e-12, slips=(),
             continue
         hint = next((h for slip, h in slips if _matches(slip, args, got, rel, abs_)), "")
         tol = f"rel {rel:g}" + (f", abs {abs_:g}" if abs_ else "")
-        return (f"on {where}: expected {what} {_short(want)}, yours is {_short(got)} (tolerance {tol})."
+        return (f"on {where}: expected {what} {short(want)}, yours is {short(got)} (tolerance {tol})."
                 + (f" Likely: {hint}." if hint else ""))
     return None
 
@@ -165,14 +166,6 @@ def _matches(slip, args, got, rel, abs_) -> bool:
 def record(exercise: str, what: str, ok: bool) -> None:
     """Note the verdict of ``exercise`` in this kernel (see :func:`_course_error_handler`)."""
     STATUS[exercise] = (bool(ok), what)
-
-
-def verdict(exercise: str, what: str, failure: str | None, right: str):
-    """The check's result, noted in :data:`STATUS`: right (``right``) when ``failure`` is None."""
-    from ._base import CheckResult
-
-    record(exercise, what, failure is None)
-    return CheckResult(failure is None, right if failure is None else failure)
 
 
 def pending() -> list[tuple[str, str]]:

@@ -20,7 +20,7 @@ from ...errors import require, require_finite, require_positive
 from ...machine.linkage import Linkage
 from ...sim.stages import plate_at
 from . import _student
-from ._base import CheckResult, close_to, wrong_answers
+from ._base import CheckResult, close_to, exercise, verdict
 
 
 def _walk(fn, cases, reference, same, *, name, show, slips=(), exercise_hint="", probe=None):
@@ -77,26 +77,15 @@ _FLIGHT_CASES = ((0.0213, 1.874, 0.1937), (0.6, 0.0, 0.3641), (0.047, -0.83, 0.0
                  (0.029, 2.05, np.linspace(0.0, 0.42, 8)))
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _FLIGHT_SLIPS])
+@exercise("5.1", "my_flight", slips=_FLIGHT_SLIPS)
 def ex5_flight(fn) -> CheckResult:
     """Section 5.2: the student's drag-free flight ``fn(h0, v0, t) -> (h, v)`` against
-    :func:`lifter_lib.ball.flight`, on floats and on arrays the chapter never used.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``fn(h0, v0, t) -> (h, v)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    :func:`lifter_lib.ball.flight`, on floats and on arrays the chapter never used."""
     cases = [dict(zip(("h0", "v0", "t"), c, strict=True)) for c in _FLIGHT_CASES]
     failure = _student.first_failure(fn, cases, lambda h0, v0, t: np.asarray(flight(h0, v0, t)), name="my_flight",
                                      slips=_FLIGHT_SLIPS, what="(h, v)")
-    return _student.verdict("5.1", "my_flight", failure,
-                            f"your flight matches the drag-free flight on {len(cases)} cases you had not seen, "
-                            "floats and arrays.")
+    return verdict(failure, f"your flight matches the drag-free flight on {len(cases)} cases you had not seen, "
+                   "floats and arrays.")
 
 
 # ----- the impact (Eqs. 12-13) ----------------------------------------------------------------------
@@ -118,25 +107,14 @@ _IMPACT_CASES = ((0.412, -2.27, 0.63, 0.0), (0.09, -0.51, 0.8, 0.0), (0.37, -1.9
                  (0.28, -2.6, 0.5, 0.3), (-0.12, -1.1, 0.65, 1.0), (0.52, -3.1, 0.9, 0.0045))
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _IMPACT_SLIPS])
+@exercise("5.2", "my_impact", slips=_IMPACT_SLIPS)
 def ex5_impact(fn) -> CheckResult:
     """Section 5.3: the student's impact law ``fn(v_plate, v_ball, e, mass_ratio) -> V_ba``
-    (Eq. 12, Eq. 13 for ``mass_ratio = 0``) against :func:`lifter_lib.ball.impact`.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``fn(v_plate, v_ball, e, mass_ratio) -> V_ba``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    (Eq. 12, Eq. 13 for ``mass_ratio = 0``) against :func:`lifter_lib.ball.impact`."""
     cases = [dict(zip(("V_Lf", "V_bf", "e", "m/M"), c, strict=True)) for c in _IMPACT_CASES]
     failure = _student.first_failure(fn, cases, impact, name="my_impact", slips=_IMPACT_SLIPS, what="V_ba [m/s]")
-    return _student.verdict("5.2", "my_impact", failure,
-                            f"your impact law matches Eqs. 12-13 on {len(cases)} cases you had not seen, heavy and "
-                            "light plates.")
+    return verdict(failure, f"your impact law matches Eqs. 12-13 on {len(cases)} cases you had not seen, heavy and "
+                   "light plates.")
 
 
 # ----- the hit finder -----------------------------------------------------------------------------
@@ -249,21 +227,11 @@ def _same_hit(a, b) -> bool:
         return False
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _HIT_SLIPS])
+@exercise("5.3", "my_next_hit", slips=_HIT_SLIPS)
 def ex5_next_hit(fn) -> CheckResult:
     """Section 5.5: the student's ``fn(gap, t0, t1) -> t or None`` against
     :func:`lifter_lib.ball.hits.next_hit` on eight samples the chapter never used (a plate under a
-    held input, grazing approaches and a near miss among them), to 1e-9 s.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``fn(gap, t0, t1) -> t or None``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    held input, grazing approaches and a near miss among them), to 1e-9 s."""
     cases = _hit_cases()
     kinds = {id(c[1]): c[0] for c in cases}
 
@@ -278,64 +246,29 @@ def ex5_next_hit(fn) -> CheckResult:
 
     failure = _walk(fn, [c[1:] for c in cases], next_hit, _same_hit, name="my_next_hit", show=show,
                     slips=_HIT_SLIPS, exercise_hint=differs)
-    return _student.verdict("5.3", "my_next_hit", failure,
-                            f"your hit finder agrees with the course's on {len(cases)} samples you had not seen, a "
-                            "grazing approach and a near miss among them.")
+    return verdict(failure, f"your hit finder agrees with the course's on {len(cases)} samples you had not seen, a "
+                   "grazing approach and a near miss among them.")
 
 
 # ----- end-of-chapter exercises -----------------------------------------------------------------------
+@exercise("5.4", "the plate speed")
 def ex5_steady_plate_speed(omega, e, answer_m_s) -> CheckResult:
-    """Exercise 5.4: plate speed at impact for steady bouncing with one crank revolution per bounce.
-
-    Steady: the ball leaves and returns at the same height, so V_ba = g T/2 and V_bf = -g T/2 with
-    T = 2 pi / omega; Eq. 13 with the real e then fixes the plate speed.
-
-    Parameters
-    ----------
-    omega : float
-        Crank speed [rad/s] (> 0), one revolution per bounce.
-    e : float
-        The real restitution, in (0, 1].
-    answer_m_s : float
-        Your plate speed at impact [m/s].
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 5.4: plate speed at impact for steady bouncing with one crank revolution per bounce."""
     omega, e = require_positive("omega", omega), require_finite("e", e)
     require(0 < e <= 1, f"the restitution e must be in (0, 1], got {e:g}")
     T = 2 * math.pi / omega
     expected = (G * T / 2) * (1 - e) / (1 + e)
-    res = close_to(answer_m_s, expected, rel=1e-4, what="the plate speed at impact [m/s]",
-                   hint="(tolerance rel 1e-4) Write Eq. 13 with V_ba = gT/2 and V_bf = -gT/2 (T = 2 pi/omega) and "
-                        "solve for V_Lf; a value near gT/2 forgets the ball's own term e V_bf.")
-    _student.record("5.4", "the plate speed", res.ok)
-    return res
+    return close_to(answer_m_s, expected, rel=1e-4, what="the plate speed at impact [m/s]",
+                    hint="(tolerance rel 1e-4) Write Eq. 13 with V_ba = gT/2 and V_bf = -gT/2 (T = 2 pi/omega) and "
+                         "solve for V_Lf; a value near gT/2 forgets the ball's own term e V_bf.")
 
 
+@exercise("5.5", "the relative error")
 def ex5_heavy_plate_error(mass_ratio, answer) -> CheckResult:
-    """Exercise 5.5: relative error of Eq. 13 against Eq. 12 for a 2.1 m/s ball hit by a 0.45 m/s plate.
-
-    Parameters
-    ----------
-    mass_ratio : float
-        The mass ratio m/M.
-    answer : float
-        Your relative error of Eq. 13 against Eq. 12.
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 5.5: relative error of Eq. 13 against Eq. 12 for a 2.1 m/s ball hit by a 0.45 m/s plate."""
     mass_ratio = require_finite("mass_ratio", mass_ratio)
     e, vl, vb = 0.65, 0.45, -2.1
     expected = (impact(vl, vb, e, 0.0) - impact(vl, vb, e, mass_ratio)) / impact(vl, vb, e, mass_ratio)
-    res = close_to(answer, expected, rel=1e-3, what=f"the relative error at m/M = {mass_ratio:g}",
-                   hint="(tolerance rel 1e-3) (Eq. 13 - Eq. 12) / Eq. 12, with V_Lf = 0.45 m/s, V_bf = -2.1 m/s, "
-                        "e = 0.65; a negative value divides the other way round.")
-    _student.record("5.5", "the relative error", res.ok)
-    return res
-
-
-__all__ = ["ex5_flight", "ex5_impact", "ex5_next_hit", "ex5_steady_plate_speed", "ex5_heavy_plate_error"]
+    return close_to(answer, expected, rel=1e-3, what=f"the relative error at m/M = {mass_ratio:g}",
+                    hint="(tolerance rel 1e-3) (Eq. 13 - Eq. 12) / Eq. 12, with V_Lf = 0.45 m/s, V_bf = -2.1 m/s, "
+                         "e = 0.65; a negative value divides the other way round.")

@@ -17,7 +17,7 @@ from ...sound import (
 )
 from ..chapters import DATA_DIR
 from . import _student
-from ._base import CheckResult, close_to
+from ._base import CheckResult, close_to, exercise, verdict
 
 #: An impact is placed right within this of the true onset [s] (Exercise 4.1).
 ONSET_TOLERANCE_S = 1e-4
@@ -98,19 +98,12 @@ def _impact_hint(kind, t_true, t_got, true):
     return "yours is early: the onset search starts in the noise; ask for a sample well above the noise's rms"
 
 
+@exercise("4.1", "my_impacts", wrong=lambda fn: [(lambda x, r: _finder(x, r, onset=False),),
+                                                  (lambda x, r: _finder(x, r, hold_off=0.01),),
+                                                  (lambda x, r: _finder(x, r, level=40.0),)])
 def ex4_impacts(fn) -> CheckResult:
     """Exercise 4.1 (§4.2): the student's ``fn(x, rate) -> impact times [s]`` on synthesized drops
-    it has not seen: every true impact found once, within :data:`ONSET_TOLERANCE_S`, nothing else.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_impacts(x, rate)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    it has not seen: every true impact found once, within :data:`ONSET_TOLERANCE_S`, nothing else."""
     name = getattr(fn, "__name__", "my_impacts")
     cases = _drop_cases()
     for i, ((h, e, sr, seed), x, true) in enumerate(cases, 1):
@@ -121,7 +114,7 @@ def ex4_impacts(fn) -> CheckResult:
             shape = np.shape(out) if isinstance(out, (list, tuple, np.ndarray)) and np.ndim(out) == 1 else (true.size,)
             got = np.sort(_student.as_numbers(out, shape, name=name, what="the impact times"))
         except _student.StudentFailure as exc:
-            return _student.verdict("4.1", name, f"on {where}: {exc}.", "")
+            return verdict(f"on {where}: {exc}.", "")
         wrong = _first_wrong_impact(got, true)
         if wrong is None:
             continue
@@ -136,15 +129,9 @@ def ex4_impacts(fn) -> CheckResult:
         else:
             said = (f"the impact at {t_true:.5f} s is yours at {t_got:.5f} s, "
                     f"{(t_got - t_true) * 1e3:+.3f} ms off (tolerance ±{ONSET_TOLERANCE_S * 1e3:g} ms)")
-        return _student.verdict("4.1", name, f"on {where}: {said}. Likely: {_impact_hint(kind, t_true, t_got, true)}.", "")
-    return _student.verdict("4.1", name, None,
-                            f"every impact of {len(cases)} drops you had not seen is found, once, within "
-                            f"{ONSET_TOLERANCE_S * 1e3:g} ms of the true onset.")
-
-
-ex4_impacts.wrong_answers = lambda fn: [(lambda x, r: _finder(x, r, onset=False),),
-                                        (lambda x, r: _finder(x, r, hold_off=0.01),),
-                                        (lambda x, r: _finder(x, r, level=40.0),)]
+        return verdict(f"on {where}: {said}. Likely: {_impact_hint(kind, t_true, t_got, true)}.", "")
+    return verdict(None, f"every impact of {len(cases)} drops you had not seen is found, once, within "
+                   f"{ONSET_TOLERANCE_S * 1e3:g} ms of the true onset.")
 
 
 def _drop_test_first_impact():
@@ -236,27 +223,17 @@ def _e_reference(times):
     return [e, lo, hi]
 
 
+@exercise("4.2", "e_with_interval", slips=_E_INTERVAL_SLIPS)
 def ex4_e_interval(fn) -> CheckResult:
     """Exercise 4.2 (§4.3): the student's ``fn(times) -> (e, (lo, hi))``, e and its 95 % interval by
-    the regression of log T(k) on k, on sequences the student has not seen.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``fn(times) -> (e, (lo, hi))``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    the regression of log T(k) on k, on sequences the student has not seen."""
     name = getattr(fn, "__name__", "e_with_interval")
     cases = [{"times": t} for t in _e_interval_cases()]
     slips = [(lambda t, s=slip: list(_as_list(s(t))), hint) for slip, hint in _E_INTERVAL_SLIPS]
     failure = _student.first_failure(_flat(fn, name) if callable(fn) else fn, cases, _e_reference,
                                      name=name, rel=1e-6, abs_=1e-9, slips=slips,
                                      what="(e, low, high)")
-    return _student.verdict("4.2", name, failure,
-                            f"your e and 95 % interval match on {len(cases)} sequences you had not seen.")
+    return verdict(failure, f"your e and 95 % interval match on {len(cases)} sequences you had not seen.")
 
 
 def _as_list(out):
@@ -264,75 +241,36 @@ def _as_list(out):
     return e, lo, hi
 
 
-# wrong answers for tests/test_exercises.py: the typical slips, each a function (see wrong_answers below)
-ex4_e_interval.wrong_answers = lambda fn: [(f,) for f, _ in _E_INTERVAL_SLIPS]
-
-
+@exercise("4.3", "total")
 def ex4_total_bounce_time(answer_s) -> CheckResult:
     """Exercise 4.3: how long the real ball bounces after the first impact of the run, predicted from
-    e and T(0) by the geometric series T(0) (1 + e + e^2 + ...) = T(0) / (1 - e).
-
-    Parameters
-    ----------
-    answer_s : float
-        Your total bouncing time [s].
-
-    Returns
-    -------
-    CheckResult
-    """
+    e and T(0) by the geometric series T(0) (1 + e + e^2 + ...) = T(0) / (1 - e)."""
     r = restitution(_real_recording_times())
     expected = r.intervals[0] / (1 - r.estimate)
-    return _recorded("4.3", "total", close_to(answer_s, expected, rel=3e-3, what="the total bouncing time [s]",
+    return close_to(answer_s, expected, rel=3e-3, what="the total bouncing time [s]",
                     hint="Use e (the regression estimate) and the first interval T(0) of the run that "
-                         "A.restitution uses; the flights add up to T(0) / (1 - e)."))
+                         "A.restitution uses; the flights add up to T(0) / (1 - e).")
 
 
+@exercise("4.4", "echo_ms")
 def ex4_echo_delay_ms(answer_ms) -> CheckResult:
     """Exercise 4.4: the delay of the second burst after each bounce of the real recording, found
-    with a hold-off short enough to let it through (median over the bounces, in ms).
-
-    Parameters
-    ----------
-    answer_ms : float
-        Your delay of the second burst [ms].
-
-    Returns
-    -------
-    CheckResult
-    """
+    with a hold-off short enough to let it through (median over the bounces, in ms)."""
     rec = load_recording(DATA_DIR / "real" / "pingpong.wav")
     t = detect_impacts(rec, DetectorSettings(hold_off_s=0.005)).times
     d = np.diff(t)
     echo = d[(d > 0.008) & (d < 0.035)]
     expected = float(np.median(echo)) * 1000
-    return _recorded("4.4", "echo_ms", close_to(answer_ms, expected, rel=0.0, abs_=1.0, what="the delay of the second burst [ms]",
+    return close_to(answer_ms, expected, rel=0.0, abs_=1.0, what="the delay of the second burst [ms]",
                     hint="Detect with A.DetectorSettings(hold_off_s=0.005), take the differences of the "
-                         "impact times and the median of those between 8 and 35 ms."))
+                         "impact times and the median of those between 8 and 35 ms.")
 
 
+@exercise("4.5", "g_est")
 def ex4_g_from_fall(answer_mps2) -> CheckResult:
     """Exercise 4.5: g from the fall time (release to first detected impact) and the drop height of
-    the synthesized drop test, ignoring drag.
-
-    Parameters
-    ----------
-    answer_mps2 : float
-        Your g [m/s^2].
-
-    Returns
-    -------
-    CheckResult
-    """
+    the synthesized drop test, ignoring drag."""
     t1, t0, h = _drop_test_first_impact()
     expected = 2 * h / (t1 - t0) ** 2
-    return _recorded("4.5", "g_est", close_to(answer_mps2, expected, rel=2e-3, what="g from the fall [m/s²]",
-                    hint="Fall from rest without drag: h = g t²/2, with t = first detected impact − release time."))
-
-
-def _recorded(exercise, what, res):
-    _student.record(exercise, what, bool(res))
-    return res
-
-
-__all__ = ["ex4_impacts", "ex4_e_interval", "ex4_total_bounce_time", "ex4_echo_delay_ms", "ex4_g_from_fall"]
+    return close_to(answer_mps2, expected, rel=2e-3, what="g from the fall [m/s²]",
+                    hint="Fall from rest without drag: h = g t²/2, with t = first detected impact − release time.")

@@ -13,8 +13,8 @@ import numpy as np
 from ...control.min_energy import MinEnergyPlan, coefficients, plan_input, plan_state
 from ...control.rhc import FIG7, open_loop
 from ...machine.motor import Motor
-from . import _answers, _student
-from ._base import CheckResult, wrong_answers
+from . import _student
+from ._base import CheckResult, exercise, number, verdict
 from ._student import StudentFailure
 
 #: Relative tolerance of :func:`ex2_plan` (on each of u, y, v, relative to its largest value on the
@@ -118,30 +118,14 @@ def _first_failure(plan):
     return None
 
 
-@wrong_answers(lambda plan: [(_plan_printed_c2,), (_plan_a_not_a2,), (_plan_no_a_in_u,), (_plan_frozen,)])
+@exercise("2.0", "plan", wrong=lambda plan: [(_plan_printed_c2,), (_plan_a_not_a2,), (_plan_no_a_in_u,), (_plan_frozen,)])
 def ex2_plan(plan) -> CheckResult:
-    """Chapter 2, your plan: ``plan(x0, xf, T, a)`` against Eqs. 6-8 (corrected) on unseen cases.
-
-    Right when u, y and v agree with Eqs. 6-8 (corrected) to :data:`PLAN_RTOL` (random cases,
-    a != 1, two very short horizons), and the input alone, held at mid-sample on
-    ``Motor.nominal(a)``, reaches ``xf`` at ``T`` to :data:`PLANT_RTOL`. It stops at the first case
-    that fails, and names the misprint or slip it matches.
-
-    Parameters
-    ----------
-    plan : callable
-        ``plan(x0, xf, T, a) -> at`` with ``at(t) -> (u, y, v)`` (see the module docstring).
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Chapter 2, your plan: ``plan(x0, xf, T, a)`` against Eqs. 6-8 (corrected) on unseen cases."""
     with np.errstate(all="ignore"):
         failure = _first_failure(plan)
-    return _student.verdict("2.0", "plan", failure,
-                            f"your plan matches Eqs. 6-8 (corrected) to {PLAN_RTOL:g} on {len(_plan_cases())} "
-                            "unseen cases (a != 1, horizons down to 0.2 ms) and its input steers the alpha = 0 "
-                            "plant to the target.")
+    return verdict(failure, f"your plan matches Eqs. 6-8 (corrected) to {PLAN_RTOL:g} on {len(_plan_cases())} "
+                   "unseen cases (a != 1, horizons down to 0.2 ms) and its input steers the alpha = 0 "
+                   "plant to the target.")
 
 
 # ----- plausible wrong plans (tests/test_exercises.py and tests/test_checks_controller2.py) -------
@@ -184,75 +168,45 @@ def _plan_frozen(x0, xf, T, a=1.0):
 
 
 # ----- exercises -----------------------------------------------------------------------------------
+@exercise("2.1", "energy")
 def ex2_energy(answer) -> CheckResult:
-    """Exercise 2.1: the input energy of Eq. 5 for Fig. 7's plan (rest -> (4 pi, 5.3 pi) in 0.5 s, a = 1).
-
-    Parameters
-    ----------
-    answer : float
-        Your energy [V^2 s].
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 2.1: the input energy of Eq. 5 for Fig. 7's plan (rest -> (4 pi, 5.3 pi) in 0.5 s, a = 1)."""
     args = (*FIG7.x0, FIG7.yT, FIG7.vT, FIG7.T, FIG7.a)
     plan = MinEnergyPlan(*args)
     t = np.linspace(0.0, FIG7.T, 20001)
     printed = _plan_printed_c2(FIG7.x0, (FIG7.yT, FIG7.vT), FIG7.T, FIG7.a)(t)[0]
     exact_pi = MinEnergyPlan(0.0, 0.0, 4 * np.pi, 5.3 * np.pi, FIG7.T, FIG7.a).energy
-    return _answers.number("2.1", "energy", answer, plan.energy, rel=1e-6, what="the energy [V^2 s]",
-                           hint="Integrate u(t)^2 of your plan from 0 to T on a fine grid (pi = 3.14 as in the preset).",
-                           slips=[(np.trapezoid(printed**2, t), "the energy of the plan with the printed sign of C2; "
-                                                                "does checks.ex2_plan(plan) accept your plan?"),
-                                  (exact_pi, "the boundary values with the exact pi; the preset types 3.14"),
-                                  (np.trapezoid(np.abs(plan.input(t)), t), "the integral of |u|; Eq. 5 integrates u^2")])
+    return number("energy", answer, plan.energy, rel=1e-6, what="the energy [V^2 s]",
+                  hint="Integrate u(t)^2 of your plan from 0 to T on a fine grid (pi = 3.14 as in the preset).",
+                  slips=[(np.trapezoid(printed**2, t), "the energy of the plan with the printed sign of C2; "
+                                                       "does checks.check('2.0', plan) accept your plan?"),
+                         (exact_pi, "the boundary values with the exact pi; the preset types 3.14"),
+                         (np.trapezoid(np.abs(plan.input(t)), t), "the integral of |u|; Eq. 5 integrates u^2")])
 
 
+@exercise("2.2", "ratio")
 def ex2_input_ratio(answer) -> CheckResult:
-    """Exercise 2.2: u(t) with a = 2 divided by u(t) with a = 1, for the same boundary values.
-
-    Parameters
-    ----------
-    answer : float
-        Your ratio u(a=2) / u(a=1).
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 2.2: u(t) with a = 2 divided by u(t) with a = 1, for the same boundary values."""
     r = MinEnergyPlan(0.0, 0.0, 1.0, 0.0, 1.0, a=2.0).input(0.3) / MinEnergyPlan(0.0, 0.0, 1.0, 0.0, 1.0, a=1.0).input(0.3)
-    return _answers.number("2.2", "ratio", answer, r, rel=1e-9, what="the ratio u(a=2)/u(a=1)",
-                           hint="The angle y'' = a u is fixed by the boundary values; what must u do when a doubles?",
-                           slips=[(1 / r, "a doubled gain does not need a doubled voltage: y'' = a u is fixed by the boundary values (or is your ratio upside down?)"),
-                                  (r * r, "the ratio of C2 alone (1/a^2); u = -a (C1 t + C2) has one more factor a"),
-                                  (1.0, "no change at all: does your plan's input have the factor a of Eq. 6 corrected?")])
+    return number("ratio", answer, r, rel=1e-9, what="the ratio u(a=2)/u(a=1)",
+                  hint="The angle y'' = a u is fixed by the boundary values; what must u do when a doubles?",
+                  slips=[(1 / r, "a doubled gain does not need a doubled voltage: y'' = a u is fixed by the boundary values (or is your ratio upside down?)"),
+                         (r * r, "the ratio of C2 alone (1/a^2); u = -a (C1 t + C2) has one more factor a"),
+                         (1.0, "no change at all: does your plan's input have the factor a of Eq. 6 corrected?")])
 
 
+@exercise("2.3", "start_error")
 def ex2_start_hold_error(answer) -> CheckResult:
     """Exercise 2.3: Fig. 7's plan held at the *start* of each 5 ms sample on the alpha = 0 motor:
-    the final speed error [rad/s] (the mid-sample hold has none).
-
-    Parameters
-    ----------
-    answer : float
-        Your final speed error [rad/s] (final minus target).
-
-    Returns
-    -------
-    CheckResult
-    """
+    the final speed error [rad/s] (the mid-sample hold has none)."""
     expected = open_loop(Motor.nominal(a=FIG7.a, ts=FIG7.ts), FIG7.x0, FIG7.yT, FIG7.vT, FIG7.T,
                          hold="start").final_speed_error
-    return _answers.number("2.3", "start_error", answer, expected, rel=1e-6, abs_=0.0,
-                           what="the final speed error [rad/s]",
-                           hint="Each held value is the plan's at the start of its sample, u(k ts) instead of "
-                                "u(k ts + ts/2); the crank gets a times the difference, summed over the samples. "
-                                "Final speed minus target, so a crank that ends too fast gives a positive error.",
-                           slips=[(-expected, "the sign: the error is the final speed minus the target, and a crank "
-                                              "that ends too fast gives a positive error"),
-                                  (100 * expected / FIG7.vT, "that is the error in % of the target speed; the check "
-                                                             "wants rad/s")])
-
-
-__all__ = ["PLAN_RTOL", "PLANT_RTOL", "ex2_plan", "ex2_energy", "ex2_input_ratio", "ex2_start_hold_error"]
+    return number("start_error", answer, expected, rel=1e-6, abs_=0.0,
+                  what="the final speed error [rad/s]",
+                  hint="Each held value is the plan's at the start of its sample, u(k ts) instead of "
+                       "u(k ts + ts/2); the crank gets a times the difference, summed over the samples. "
+                       "Final speed minus target, so a crank that ends too fast gives a positive error.",
+                  slips=[(-expected, "the sign: the error is the final speed minus the target, and a crank "
+                                     "that ends too fast gives a positive error"),
+                         (100 * expected / FIG7.vT, "that is the error in % of the target speed; the check "
+                                                    "wants rad/s")])

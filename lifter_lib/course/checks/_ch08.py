@@ -12,7 +12,7 @@ from ...errors import require_positive
 from ...robustness import preset_with_gains, reach_bounces
 from ...sim.simulator import simulate
 from . import _student
-from ._base import CheckResult, close_to, wrong_answers
+from ._base import CheckResult, close_to, exercise, verdict
 
 
 # ----- Exercise 8.1: bounces until the apex settles -------------------------------------------
@@ -99,29 +99,18 @@ def _flagged(fn):
     return settle
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _SETTLE_SLIPS])
+@exercise("8.1", "settle_bounces", slips=_SETTLE_SLIPS)
 def ex8_settle_bounces(fn) -> CheckResult:
     """Exercise 8.1: the student's ``fn(apex, Hr, tol)`` -> the number of bounces before every later
     apex stays within ``tol`` of ``Hr``; 0 if all do, NaN if the sequence has not settled (one of
-    its last three apexes is outside the band).
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``fn(apex, Hr, tol)`` -> bounces (or NaN).
-
-    Returns
-    -------
-    CheckResult
-    """
+    its last three apexes is outside the band)."""
     cases = [{"apex": a, "Hr": h, "tol": t} for a, h, t in _unseen_sequences()]
     failure = _student.first_failure(_flagged(fn) if callable(fn) else fn, cases,
                                      lambda a, h, t: _flag(_library_settle(a, h, t)), name="settle_bounces",
                                      rel=0.0, abs_=1e-9, what="the bounces to settle (-1 stands for nan: not settled)",
                                      slips=[(lambda a, h, t, f=f: _flag(f(a, h, t)), w) for f, w in _SETTLE_SLIPS])
-    return _student.verdict("8.1", "settle_bounces", failure,
-                            f"your settle_bounces matches the library on {len(cases)} apex sequences you had not "
-                            "seen (decaying, overshooting, never settling, settled, late).")
+    return verdict(failure, f"your settle_bounces matches the library on {len(cases)} apex sequences you had not "
+                   "seen (decaying, overshooting, never settling, settled, late).")
 
 
 # ----- Exercise 8.2: a success map of your settle measure, and the tolerated error in e ------------
@@ -160,31 +149,19 @@ def _tolerated(e_err: tuple, tol: float = 0.01) -> tuple[float, float, float]:
     return below, above, bad
 
 
+@exercise("8.2", "tolerated", wrong=lambda e_err, answer, *a, **k: [
+    (e_err, answer + 0.05), (e_err, answer + 0.02 if answer < 0.08 else answer - 0.02), (e_err, "a lot")])
 def ex8_tolerated_e_error(e_err, answer, tol: float = 0.01) -> CheckResult:
     """Exercise 8.2: the largest error in e *below* nominal (e_real = e - d, as a positive d) up to
     which every run of your map's grid at gain scale 1 keeps the ball and settles within ``tol``
-    of 0.4 m after the switch. The check re-runs that row with the library (batched) on your grid.
-
-    Parameters
-    ----------
-    e_err : array_like
-        Your grid of e errors (e_real - e); it must hold 0.
-    answer : float
-        Your reading d (its sign is ignored).
-    tol : float, optional
-        The band [m] (> 0).
-
-    Returns
-    -------
-    CheckResult
-    """
+    of 0.4 m after the switch. The check re-runs that row with the library (batched) on your grid."""
     try:
         grid = tuple(float(v) for v in np.ravel(np.asarray(e_err, dtype=float)))
     except (TypeError, ValueError):
-        return _student.verdict("8.2", "tolerated", "pass your grid of e errors (numbers) first, then your reading.", "")
+        return verdict("pass your grid of e errors (numbers) first, then your reading.", "")
     if not any(abs(v) < 1e-12 for v in grid):
-        return _student.verdict("8.2", "tolerated", "your grid of e errors should hold 0 (the nominal e), where the "
-                                                    "reading starts.", "")
+        return verdict("your grid of e errors should hold 0 (the nominal e), where the "
+                       "reading starts.", "")
     below, above, bad = _tolerated(grid, require_positive("tol", tol))
     step = min((abs(a - b) for a, b in zip(sorted(grid), sorted(grid)[1:], strict=False) if abs(a - b) > 0), default=1.0)
     hint = ("Read the row at gain scale 1 from e error 0 downwards (e_real below e) and stop at the first run that "
@@ -196,14 +173,8 @@ def ex8_tolerated_e_error(e_err, answer, tol: float = 0.01) -> CheckResult:
             hint = "Likely: that is the side above nominal (e_real above e); the question is the side below. " + hint
         elif not math.isnan(bad) and math.isclose(a, bad, abs_tol=1e-9):
             hint = "Likely: that is the first error that fails; the answer is the last one that passes. " + hint
-    res = close_to(abs(float(answer)) if numeric else answer, below, rel=0.0, abs_=step / 4,
-                   what="the tolerated e error", hint=f"(tolerance {step / 4:g}, a quarter of your grid step) {hint}")
-    _student.record("8.2", "tolerated", res.ok)
-    return res
-
-
-ex8_tolerated_e_error.wrong_answers = lambda e_err, answer, *a, **k: [
-    (e_err, answer + 0.05), (e_err, answer + 0.02 if answer < 0.08 else answer - 0.02), (e_err, "a lot")]
+    return close_to(abs(float(answer)) if numeric else answer, below, rel=0.0, abs_=step / 4,
+                    what="the tolerated e error", hint=f"(tolerance {step / 4:g}, a quarter of your grid step) {hint}")
 
 
 # ----- Exercise 8.3: the lowest voltage limit -------------------------------------------------
@@ -218,29 +189,14 @@ def _lowest_voltage(step: float = 10.0, top: float = 150.0) -> float:
     return u
 
 
-@wrong_answers(lambda answer: [(answer + 10.0,), (answer - 10.0,), ("fifty",)])
+@exercise("8.3", "u_lowest", wrong=lambda answer: [(answer + 10.0,), (answer - 10.0,), ("fifty",)])
 def ex8_lowest_voltage(answer_volts) -> CheckResult:
     """Exercise 8.3: the lowest voltage limit (a multiple of 10 V, scanning down from 150 V) at
-    which Section 5's run keeps the ball for its 16 s.
-
-    Parameters
-    ----------
-    answer_volts : float
-        Your lowest voltage limit [V].
-
-    Returns
-    -------
-    CheckResult
-    """
+    which Section 5's run keeps the ball for its 16 s."""
     want = _lowest_voltage()
     hint = ("(tolerance: exact, a multiple of 10 V) Lower motor.u_max from 150 V in steps of 10 V (dataclasses.replace) "
             "and keep the last value at which simulate(...).status is still 'lifting'.")
     numeric = isinstance(answer_volts, (int, float, np.integer, np.floating)) and not isinstance(answer_volts, bool)
     if numeric and math.isclose(float(answer_volts), want - 10.0):
         hint = "Likely: that is the first limit at which the ball is lost; keep the last one that still lifts. " + hint
-    res = close_to(answer_volts, want, rel=0.0, abs_=1e-9, what="the lowest voltage limit [V]", hint=hint)
-    _student.record("8.3", "u_lowest", res.ok)
-    return res
-
-
-__all__ = ["ex8_settle_bounces", "ex8_tolerated_e_error", "ex8_lowest_voltage"]
+    return close_to(answer_volts, want, rel=0.0, abs_=1e-9, what="the lowest voltage limit [V]", hint=hint)

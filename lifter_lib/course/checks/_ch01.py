@@ -8,8 +8,8 @@ import numpy as np
 
 from ...errors import require_finite
 from ...machine.linkage import Linkage, plate_height, plate_motion
-from . import _answers, _student
-from ._base import CheckResult, wrong_answers
+from . import _student
+from ._base import CheckResult, exercise, number, verdict
 
 # Linkages the chapter never uses (L, L1, L2) [m]; each closes (L2 > L + L1) and has a stroke.
 _UNSEEN_LINKAGES = ((0.08, 0.02, 0.15), (0.12, 0.03, 0.26), (0.05, 0.012, 0.09), (0.03, 0.025, 0.2))
@@ -81,128 +81,66 @@ def _reference(theta, L, L1, L2):
     return plate_motion(theta, 0.0, 0.0, L, L1, L2)[0]
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _SLIPS] + [(lambda th, L, L1, L2: 0.0 * th,)])
+@exercise("1.1", "plate_height", wrong=lambda fn: [(slip,) for slip, _ in _SLIPS] + [(lambda th, L, L1, L2: 0.0 * th,)])
 def ex1_plate_height(fn) -> CheckResult:
-    """Exercise 1.1: the student's Eq. 1, ``fn(theta, L, L1, L2)`` -> height of P above the shaft [m].
-
-    Compared with the library's Eq. 1 to 1e-12 m, first at one float angle on each of four linkages
-    the chapter never uses, then on an array of angles over several revolutions; it stops at the
-    first case that fails and names the usual slip (:data:`_SLIPS`) it matches.
-
-    Parameters
-    ----------
-    fn : callable
-        Your Eq. 1, ``fn(theta, L, L1, L2)`` -> height [m].
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 1.1: the student's Eq. 1, ``fn(theta, L, L1, L2)`` -> height of P above the shaft [m]."""
     with np.errstate(all="ignore"):
         failure = _student.first_failure(fn, _cases(), _reference, name="plate_height", rel=0.0, abs_=1e-12,
                                          slips=_SLIPS, what="the height [m]")
     if failure and "theta = [" in failure and ("raised" in failure or "shape" in failure):
         failure += " Use numpy (np.sin, np.arccos) so that theta may be an array of angles."
-    return _student.verdict("1.1", "plate_height", failure,
-                            f"Eq. 1 matches on {len(_UNSEEN_LINKAGES)} other linkages and {_UNSEEN_THETAS.size} "
-                            "other angles, floats and arrays (to 1e-12 m).")
+    return verdict(failure, f"Eq. 1 matches on {len(_UNSEEN_LINKAGES)} other linkages and {_UNSEEN_THETAS.size} "
+                   "other angles, floats and arrays (to 1e-12 m).")
 
 
+@exercise("1.2", "my_stroke")
 def ex1_stroke(answer_m, L=0.1, L1=0.025, L2=0.2) -> CheckResult:
-    """Exercise 1.2: the stroke of the linkage ``(L, L1, L2)`` from its folded/stretched positions.
-
-    Parameters
-    ----------
-    answer_m : float
-        Your stroke [m].
-    L, L1, L2 : float, optional
-        The linkage [m] (default: the paper's).
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 1.2: the stroke of the linkage ``(L, L1, L2)`` from its folded/stretched positions."""
     k = Linkage(L, L1, L2)
     y_max = math.sqrt((k.L2 + k.L1) ** 2 - k.L**2)
     expected = y_max - math.sqrt((k.L2 - k.L1) ** 2 - k.L**2)
-    return _answers.number("1.2", "my_stroke", answer_m, expected, rel=1e-6, what="the stroke [m]",
-                           hint="At the extremes crank and rod lie on one line: |OP| = L2 ± L1, and P is at x = L.",
-                           slips=[(y_max, "that is the highest point's height y_max; the stroke is y_max - y_min"),
-                                  (2 * k.L1, "that is the crank's diameter 2 L1; the rod's tilt adds to the "
-                                             "travel: use |OP| = L2 ± L1 with P at x = L (Pythagoras)"),
-                                  (1e3 * expected, "the stroke in mm; the check wants metres")])
+    return number("my_stroke", answer_m, expected, rel=1e-6, what="the stroke [m]",
+                  hint="At the extremes crank and rod lie on one line: |OP| = L2 ± L1, and P is at x = L.",
+                  slips=[(y_max, "that is the highest point's height y_max; the stroke is y_max - y_min"),
+                         (2 * k.L1, "that is the crank's diameter 2 L1; the rod's tilt adds to the "
+                                    "travel: use |OP| = L2 ± L1 with P at x = L (Pythagoras)"),
+                         (1e3 * expected, "the stroke in mm; the check wants metres")])
 
 
+@exercise("1.3", "my_span")
 def ex1_rise_angle_deg(answer_deg) -> CheckResult:
-    """Exercise 1.3: the crank angle swept while the plate rises, in degrees.
-
-    Parameters
-    ----------
-    answer_deg : float
-        Your rising span [deg].
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 1.3: the crank angle swept while the plate rises, in degrees."""
     span = math.degrees(Linkage().rising_span)
-    return _answers.number("1.3", "my_span", answer_deg, span, rel=1e-4, what="the rising span [deg]",
-                           hint="Subtract the crank angle of the lowest point from that of the highest (both from atan2).",
-                           slips=[(360 - span, "that is the span of the fall; the plate rises from the lowest "
-                                               "point's angle up to the highest point's"),
-                                  (math.radians(span), "the span in radians; the check wants degrees"),
-                                  (span - 180, "half a turn is missing: at the lowest point the crank points away "
-                                               "from P, atan2(y_min, L) - 180°")])
+    return number("my_span", answer_deg, span, rel=1e-4, what="the rising span [deg]",
+                  hint="Subtract the crank angle of the lowest point from that of the highest (both from atan2).",
+                  slips=[(360 - span, "that is the span of the fall; the plate rises from the lowest "
+                                      "point's angle up to the highest point's"),
+                         (math.radians(span), "the span in radians; the check wants degrees"),
+                         (span - 180, "half a turn is missing: at the lowest point the crank points away "
+                                      "from P, atan2(y_min, L) - 180°")])
 
 
+@exercise("1.4", "my_long_stroke")
 def ex1_longer_rod_stroke(L2, answer_m) -> CheckResult:
-    """Exercise 1.4: the stroke for another rod length L2 (the linkage must still close).
-
-    Parameters
-    ----------
-    L2 : float
-        The rod length [m] (the linkage must close).
-    answer_m : float
-        Your stroke [m].
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 1.4: the stroke for another rod length L2 (the linkage must still close)."""
     k = Linkage(L2=L2)
-    return _answers.number("1.4", "my_long_stroke", answer_m, k.stroke, rel=1e-6, what=f"the stroke for L2 = {L2} m",
-                           hint="Use Linkage(L2=...) or the folded/stretched positions again.",
-                           slips=[(Linkage().stroke, "that is the stroke of the paper's rod, L2 = 0.2 m"),
-                                  (2 * k.L1, "that is the limit 2 L1 of a very long rod, not this rod's stroke")])
+    return number("my_long_stroke", answer_m, k.stroke, rel=1e-6, what=f"the stroke for L2 = {L2} m",
+                  hint="Use Linkage(L2=...) or the folded/stretched positions again.",
+                  slips=[(Linkage().stroke, "that is the stroke of the paper's rod, L2 = 0.2 m"),
+                         (2 * k.L1, "that is the limit 2 L1 of a very long rod, not this rod's stroke")])
 
 
-@wrong_answers(lambda omega, answer: [(omega, -answer), (omega, answer * 1.1), (omega, answer / omega)])
+@exercise("1.5", "a_mid", wrong=lambda omega, answer: [(omega, -answer), (omega, answer * 1.1), (omega, answer / omega)])
 def ex1_accel_at_middle(omega, answer_m_s2) -> CheckResult:
     """Exercise 1.5: the plate's acceleration [m/s^2] at the middle of the stroke on the rising
-    branch, with the crank at a constant ``omega`` [rad/s] (Eq. 1 differentiated twice).
-
-    Parameters
-    ----------
-    omega : float
-        The constant crank speed [rad/s].
-    answer_m_s2 : float
-        Your acceleration [m/s^2].
-
-    Returns
-    -------
-    CheckResult
-    """
+    branch, with the crank at a constant ``omega`` [rad/s] (Eq. 1 differentiated twice)."""
     omega = require_finite("omega", omega)
     k = Linkage()
     th = k.theta_from_displacement(k.stroke / 2)
     expected = plate_motion(th, omega, 0.0, *k.dims)[2]
-    return _answers.number(
-        "1.5", "a_mid", answer_m_s2, expected, rel=1e-4,
-        what=f"the plate's acceleration at {omega:g} rad/s [m/s^2]",
-        hint="At constant crank speed the acceleration is y''(theta) omega^2 (no omega_dot term); "
-             "take theta on the rising branch (k.theta_from_displacement).",
-        slips=[(-expected, "the size is right but the sign is not: is the plate still speeding up there?"),
-               (expected / omega, "y''(theta) omega, where the acceleration needs omega squared")])
-
-
-__all__ = ["ex1_plate_height", "ex1_stroke", "ex1_rise_angle_deg", "ex1_longer_rod_stroke", "ex1_accel_at_middle"]
+    return number("a_mid", answer_m_s2, expected, rel=1e-4,
+                  what=f"the plate's acceleration at {omega:g} rad/s [m/s^2]",
+                  hint="At constant crank speed the acceleration is y''(theta) omega^2 (no omega_dot term); "
+                       "take theta on the rising branch (k.theta_from_displacement).",
+                  slips=[(-expected, "the size is right but the sign is not: is the plate still speeding up there?"),
+                         (expected / omega, "y''(theta) omega, where the acceleration needs omega squared")])

@@ -28,8 +28,8 @@ from ...control.min_energy import coefficients
 from ...control.rhc import FIG6, FIG7, Controller2, MotorRun
 from ...errors import require_finite, require_int
 from ...machine.motor import Motor
-from . import _answers, _student
-from ._base import CheckResult, wrong_answers
+from . import _student
+from ._base import CheckResult, exercise, number, verdict
 from ._student import StudentFailure
 
 #: Relative tolerance of :func:`ex3_controller` on angle, speed and input (relative to each one's
@@ -170,7 +170,7 @@ def _describe(got: MotorRun, ref: MotorRun) -> str:
     said = (f"the inputs first differ in the sample at t = {t:.4g} s: expected {ref.u[k]:.6g} V, yours is "
             f"{got.u[k]:.6g} V (tolerance {LOOP_RTOL:g} of the largest |u|). ")
     if k == 0:
-        return said + "Your first plan already differs: does checks.ex2_plan(plan) accept your plan?"
+        return said + "Your first plan already differs: does checks.check('2.0', plan) accept your plan?"
     if np.any(np.isclose(ref.replans, t, atol=1e-9)):
         return said + "That is a re-plan instant: evaluate each plan at the time since *its* start, from the state measured there."
     return said + "Between re-plans: check how you hold the plan over a sample, and the time since the plan's start."
@@ -195,28 +195,14 @@ def _first_failure(controller):
     return None
 
 
-@wrong_answers(lambda c: [(_never_replans,), (_full_horizon,), (_start_hold,), (_clock_from_t0,)])
+@exercise("3.0", "rh_controller", wrong=lambda c: [(_never_replans,), (_full_horizon,), (_start_hold,), (_clock_from_t0,)])
 def ex3_controller(rh_controller) -> CheckResult:
-    """Exercise 3.0: your Controller 2, the generator ``rh_controller`` (see the module docstring).
-
-    Parameters
-    ----------
-    rh_controller : callable
-        The student's receding-horizon controller.
-
-    Returns
-    -------
-    CheckResult
-        Right when, on five settings the chapter never uses (all three schemes, both holds, a start
-        t0 > 0, a target time off the sample grid), every input, angle and speed agree with the
-        library's Controller 2 to :data:`LOOP_RTOL` and the re-plans happen at the same instants.
-    """
+    """Exercise 3.0: your Controller 2, the generator ``rh_controller`` (see the module docstring)."""
     with np.errstate(all="ignore"):
         failure = _first_failure(rh_controller)
-    return _student.verdict("3.0", "rh_controller", failure,
-                            f"your controller matches the library's Controller 2 to {LOOP_RTOL:g} on {len(_cases())} "
-                            "unseen settings (all three schemes, both holds, other plants and model gains, a start "
-                            "after 0, a target time off the sample grid).")
+    return verdict(failure, f"your controller matches the library's Controller 2 to {LOOP_RTOL:g} on {len(_cases())} "
+                   "unseen settings (all three schemes, both holds, other plants and model gains, a start "
+                   "after 0, a target time off the sample grid).")
 
 
 # ----- plausible wrong controllers (tests/test_exercises.py and tests/test_checks_ch01_03.py) -----
@@ -244,21 +230,10 @@ def _clock_from_t0(t0, x0, yT, vT, t_final, **kw):
 
 
 # ----- exercises -----------------------------------------------------------------------------------
+@exercise("3.1", "gain")
 def ex3_last_gain(N, answer) -> CheckResult:
     """Exercise 3.1: change of the last plan's input slope du/dt [V/s] per 1 rad/s of measured speed
-    error at the last update of Fig. 7 with division number N (a = 1, T = 0.5 s).
-
-    Parameters
-    ----------
-    N : int
-        The division number (>= 1).
-    answer : float
-        Your change of slope [V/s per rad/s].
-
-    Returns
-    -------
-    CheckResult
-    """
+    error at the last update of Fig. 7 with division number N (a = 1, T = 0.5 s)."""
     N = require_int("N", N, lo=1)
     tau = FIG7.T / N
     a = FIG7.a
@@ -266,13 +241,13 @@ def ex3_last_gain(N, answer) -> CheckResult:
     C1b, _ = coefficients(0.0, 0.0, 0.0, 0.0, tau, a)
     expected = -a * (float(C1a) - float(C1b))
     du0 = -a * (float(coefficients(0.0, 1.0, 0.0, 0.0, tau, a)[1]) - float(coefficients(0.0, 0.0, 0.0, 0.0, tau, a)[1]))
-    return _answers.number("3.1", "gain", answer, expected, rel=1e-6, what=f"d(du/dt)/dv0 for N = {N} [V/s per rad/s]",
-                           hint="Make two plans over the last interval tau = T/N that differ only in v0 (by 1 rad/s) "
-                                "and compare the slopes (u(tau) - u(0))/tau of their inputs.",
-                           slips=[(-expected, "the sign: subtract the slope of the plan from v0 = 0 from that of the "
-                                              "plan from v0 = 1 rad/s"),
-                                  (du0, "that is the change of the starting value u(0), not of the slope"),
-                                  (expected * FIG7.ts, "the change of the input per sample; the check wants V/s")])
+    return number("gain", answer, expected, rel=1e-6, what=f"d(du/dt)/dv0 for N = {N} [V/s per rad/s]",
+                  hint="Make two plans over the last interval tau = T/N that differ only in v0 (by 1 rad/s) "
+                       "and compare the slopes (u(tau) - u(0))/tau of their inputs.",
+                  slips=[(-expected, "the sign: subtract the slope of the plan from v0 = 0 from that of the "
+                                     "plan from v0 = 1 rad/s"),
+                         (du0, "that is the change of the starting value u(0), not of the slope"),
+                         (expected * FIG7.ts, "the change of the input per sample; the check wants V/s")])
 
 
 @cache
@@ -280,55 +255,29 @@ def _fig7_error_percent(N: int) -> float:
     return 100.0 * abs(FIG7.shrinking(N=N).final_speed_error) / FIG7.vT
 
 
-@wrong_answers(lambda percent, answer: [(percent, answer - 1), (percent, answer + 1), (percent, 2 * answer)])
+@exercise("3.2", "smallest", wrong=lambda percent, answer: [(percent, answer - 1), (percent, answer + 1), (percent, 2 * answer)])
 def ex3_smallest_N(percent, answer) -> CheckResult:
     """Exercise 3.2: the smallest division number N for which the shrinking horizon ends Fig. 7
-    within ``percent`` % of the target speed (alpha = 0.3, mid-sample hold).
-
-    Parameters
-    ----------
-    percent : float
-        The bound on the final speed error, in % of the target speed.
-    answer : int
-        Your smallest N.
-
-    Returns
-    -------
-    CheckResult
-    """
+    within ``percent`` % of the target speed (alpha = 0.3, mid-sample hold)."""
     percent = require_finite("percent", percent)
     n_max = int(round(FIG7.T / FIG7.ts)) - 1          # dh = T/N must stay above ts
     best = next((N for N in range(1, n_max + 1) if _fig7_error_percent(N) <= percent), None)
     if best is None:
         return CheckResult(False, f"no N up to {n_max} ends within {percent} %; ask for a larger percentage")
-    return _answers.number("3.2", "smallest", answer, best, rel=0.0, abs_=0.5, what=f"the smallest N within {percent} %",
-                           hint="Scan N = 1, 2, 3, ... with your loop and stop at the first final speed error "
-                                "within the bound; the error does not fall at every step of N.")
+    return number("smallest", answer, best, rel=0.0, abs_=0.5, what=f"the smallest N within {percent} %",
+                  hint="Scan N = 1, 2, 3, ... with your loop and stop at the first final speed error "
+                       "within the bound; the error does not fall at every step of N.")
 
 
+@exercise("3.3", "ratio")
 def ex3_error_ratio(alpha, answer) -> CheckResult:
     """Exercise 3.3: on Fig. 6 with the plant pole ``alpha``, the RH control's final speed error
-    (N = 10) divided by the classical control's.
-
-    Parameters
-    ----------
-    alpha : float
-        The plant pole [1/s].
-    answer : float
-        Your ratio of the final speed errors (RH / classical).
-
-    Returns
-    -------
-    CheckResult
-    """
+    (N = 10) divided by the classical control's."""
     sc = FIG6.with_(alpha=require_finite("alpha", alpha))
     expected = sc.shrinking().final_speed_error / sc.open_loop().final_speed_error
     at_03 = FIG6.shrinking().final_speed_error / FIG6.open_loop().final_speed_error
-    return _answers.number("3.3", "ratio", answer, expected, rel=1e-6, what=f"the error ratio RH / classical at alpha = {alpha}",
-                           hint="Run your loop twice on rhc.FIG6.with_(alpha=...).plant(): scheme 'shrinking' with "
-                                "N = 10 and scheme 'classical'; divide the two final speed errors.",
-                           slips=[(1 / expected, "the ratio upside down: the RH error divided by the classical one"),
-                                  (at_03, "that is the ratio at alpha = 0.3, Fig. 6's own pole")])
-
-
-__all__ = ["LOOP_RTOL", "ex3_controller", "ex3_last_gain", "ex3_smallest_N", "ex3_error_ratio"]
+    return number("ratio", answer, expected, rel=1e-6, what=f"the error ratio RH / classical at alpha = {alpha}",
+                  hint="Run your loop twice on rhc.FIG6.with_(alpha=...).plant(): scheme 'shrinking' with "
+                       "N = 10 and scheme 'classical'; divide the two final speed errors.",
+                  slips=[(1 / expected, "the ratio upside down: the RH error divided by the classical one"),
+                         (at_03, "that is the ratio at alpha = 0.3, Fig. 6's own pole")])

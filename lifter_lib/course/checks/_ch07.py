@@ -14,7 +14,7 @@ from ...machine.linkage import Linkage
 from ...stability.bounce_map import LoopSetup, analyse_loop, bounce_map, orbit_guess
 from ...stability.open_loop import crank_period1, crank_window
 from . import _student
-from ._base import CheckResult, close_to, wrong_answers
+from ._base import CheckResult, close_to, exercise, tolerance, verdict
 
 # Cases the chapter never uses: (crank speed [rad/s], restitution, linkage). They include a speed
 # with no orbit (below the window), orbits on other linkages and restitutions, two orbits close
@@ -111,20 +111,10 @@ def _wrong_period1_functions(fn):
     return wrong
 
 
-@wrong_answers(_wrong_period1_functions)
+@exercise("7.1", "period1_hits", wrong=_wrong_period1_functions)
 def ex7_period1_hits(fn) -> CheckResult:
     """Exercise 7.1: the student's ``fn(omega, e, linkage)`` -> crank angles [rad] of the period-1
-    hits on the rising branch (one hit per revolution), in any order.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``fn(omega, e, linkage)`` -> the hit angles [rad].
-
-    Returns
-    -------
-    CheckResult
-    """
+    hits on the rising branch (one hit per revolution), in any order."""
     cases = [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS]
     rec = _Recorded(fn, _sorted_angles)
     slips = [(lambda w, e, lk, f=f: np.sort(f(w, e, lk)), h) for h, f in _SLIPS]
@@ -132,33 +122,18 @@ def ex7_period1_hits(fn) -> CheckResult:
                                      name="period1_hits", rel=0.0, abs_=1e-6, slips=slips,
                                      what="the hit angles [rad] (one per period-1 hit, on the rising branch)")
     failure = _name_slip(failure, rec, slips)
-    return _student.verdict("7.1", "period1_hits", failure,
-                            f"the period-1 hits match the library in {len(cases)} cases you had not seen "
-                            "(other speeds, restitutions and linkages, one with no orbit).")
+    return verdict(failure, f"the period-1 hits match the library in {len(cases)} cases you had not seen "
+                   "(other speeds, restitutions and linkages, one with no orbit).")
 
 
-def _close(exercise, name, answer, expected, *, rel=0.0, abs_=0.0, what, hint):
-    """:func:`close_to` with the tolerance in its message, noted in the kernel's exercise status."""
-    tol = " and ".join(t for t in (f"rel {rel:g}" if rel else "", f"abs {abs_:g}" if abs_ else "") if t)
-    res = close_to(answer, expected, rel=rel, abs_=abs_, what=what, hint=f"(tolerance {tol}) {hint}")
-    _student.record(exercise, name, res.ok)
-    return res
+def _close(answer, expected, *, rel=0.0, abs_=0.0, what, hint):
+    """:func:`close_to` with the tolerance in its hint."""
+    return close_to(answer, expected, rel=rel, abs_=abs_, what=what, hint=f"{tolerance(rel, abs_)} {hint}")
 
 
+@exercise("7.2", "w_lowest")
 def ex7_lowest_crank_speed(answer_rad_s, e: float = 0.63) -> CheckResult:
-    """Exercise 7.2: the lowest constant crank speed with a period-1 orbit (one hit per revolution).
-
-    Parameters
-    ----------
-    answer_rad_s : float
-        Your lowest crank speed [rad/s].
-    e : float, optional
-        The real restitution.
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 7.2: the lowest constant crank speed with a period-1 orbit (one hit per revolution)."""
     want = crank_window(e)[0]
     hint = ("Period 1 needs Y'(θ) ω² = (1-e)/(1+e) g π somewhere on the rising branch; "
             "Y' is largest at Linkage().theta_fastest.")
@@ -170,35 +145,25 @@ def ex7_lowest_crank_speed(answer_rad_s, e: float = 0.63) -> CheckResult:
         hint = "Likely: a factor 2 in the period (T = 2π/ω, the ball leaves at gT/2). " + hint
     elif a is not None and math.isclose(a, want**2, rel_tol=3e-3):
         hint = "Likely: ω² where ω belongs (take the square root). " + hint
-    return _close("7.2", "w_lowest", answer_rad_s, want, rel=2e-3, what="the lowest crank speed [rad/s]", hint=hint)
-@wrong_answers(lambda L2, window: [(L2, tuple(crank_window(0.63))), (L2, (window[0], window[1] * 1.05)),
-                                    (L2, (window[1], window[0])), (L2, window[0])])
+    return _close(answer_rad_s, want, rel=2e-3, what="the lowest crank speed [rad/s]", hint=hint)
+
+
+@exercise("7.7", "window_long", wrong=lambda L2, window: [(L2, tuple(crank_window(0.63))), (L2, window[0]),
+                                                        (L2, (window[0], window[1] * 1.05)), (L2, (window[1], window[0]))])
 def ex7_crank_window(L2, window) -> CheckResult:
     """Exercise 7.7: the stable open-loop window (lowest, highest crank speed [rad/s]) for a rod
-    of length ``L2`` [m] (real e = 0.63, one hit per revolution).
-
-    Parameters
-    ----------
-    L2 : float
-        The rod length [m].
-    window : tuple of float
-        Your (lowest, highest) crank speed [rad/s].
-
-    Returns
-    -------
-    CheckResult
-    """
+    of length ``L2`` [m] (real e = 0.63, one hit per revolution)."""
     try:
         lo, hi = (float(x) for x in window)
     except (TypeError, ValueError):
-        return _student.verdict("7.7", "window_long", "give the window as two numbers (lowest, highest) in rad/s.", "")
+        return verdict("give the window as two numbers (lowest, highest) in rad/s.", "")
     want = crank_window(0.63, linkage=Linkage(L2=L2))
     if lo > hi:
-        return _student.verdict("7.7", "window_long", "give the lowest speed first, then the highest.", "")
+        return verdict("give the lowest speed first, then the highest.", "")
     hint = "st.crank_window(0.63, linkage=Linkage(L2=...)) gives both ends."
     if np.allclose([lo, hi], crank_window(0.63), rtol=1e-3):
         hint = "Likely: that is the window of the default rod (L2 = 0.2 m); pass linkage=Linkage(L2=0.3). " + hint
-    return _close("7.7", "window_long", [lo, hi], list(want), rel=1e-3, what=f"the window for L2 = {L2:g} m [rad/s]",
+    return _close([lo, hi], list(want), rel=1e-3, what=f"the window for L2 = {L2:g} m [rad/s]",
                   hint=hint)
 
 
@@ -220,20 +185,11 @@ def _unstable_scale() -> float:
     return brentq(lambda s: _spectral_radius(s) - 1.0, scales[j - 1], scales[j], xtol=1e-3)
 
 
+@exercise("7.8", "scale_limit")
 def ex7_unstable_gain_scale(answer) -> CheckResult:
     """Exercise 7.8: the common factor on all four of Section 5's gains (crank units) at which the
-    bounce map (ideal Controller 2, Hr = 0.25 m) stops being stable (spectral radius 1).
-
-    Parameters
-    ----------
-    answer : float
-        Your common factor on the four gains.
-
-    Returns
-    -------
-    CheckResult
-    """
-    return _close("7.8", "scale_limit", answer, _unstable_scale(), abs_=0.02,
+    bounce map (ideal Controller 2, Hr = 0.25 m) stops being stable (spectral radius 1)."""
+    return _close(answer, _unstable_scale(), abs_=0.02,
                   what="the gain scale at the stability limit",
                   hint="Scale Kp, Ki, Kpy, Kiy together (Hr = 0.25 m, crank units), compute "
                        "st.analyse_loop(...).spectral_radius and find where it crosses 1 (scipy.optimize.brentq, "
@@ -292,28 +248,17 @@ def _angle_slip(failure, rec):
     return failure
 
 
-@wrong_answers(lambda fn: [(lambda x, s, f=slip: f(x, s),) for slip, _ in _MAP_SLIPS])
+@exercise("7.3", "my_bounce_map", wrong=lambda fn: [(lambda x, s, f=slip: f(x, s),) for slip, _ in _MAP_SLIPS])
 def ex7_bounce_map(fn) -> CheckResult:
     """Exercise 7.3: the student's ``fn(x, setup)`` -> the state at the next hit (the bounce map with
-    an ideal Controller 2, in the order of ``st.STATE_NAMES``).
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_bounce_map(x, setup)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    an ideal Controller 2, in the order of ``st.STATE_NAMES``)."""
     cases = _map_cases()
     rec = _Recorded(fn, lambda out: out)
     failure = _student.first_failure(rec if callable(fn) else fn, cases, _map_reference, name="my_bounce_map",
                                      rel=1e-7, abs_=1e-8, what="the state at the next hit", slips=_MAP_SLIPS)
     failure = _angle_slip(failure, rec)
-    return _student.verdict("7.3", "my_bounce_map", failure,
-                            f"your map gives the library's next state on {len(cases)} states and setups you had "
-                            "not seen (other Hr, real e and gains, sums that are not zero).")
+    return verdict(failure, f"your map gives the library's next state on {len(cases)} states and setups you had "
+                   "not seen (other Hr, real e and gains, sums that are not zero).")
 
 
 # ----- Exercises 7.3-7.6: the bounce map, its Jacobian, its eigenvalues, the time loop's root locus ----
@@ -407,26 +352,15 @@ _JACOBIAN_SLIPS = (
 )
 
 
-@wrong_answers(lambda fn: [(lambda f, x, h=1e-6, s=slip: s(f, x),) for slip, _ in _JACOBIAN_SLIPS])
+@exercise("7.4", "jacobian", wrong=lambda fn: [(lambda f, x, h=1e-6, s=slip: s(f, x),) for slip, _ in _JACOBIAN_SLIPS])
 def ex7_jacobian(fn) -> CheckResult:
     """Exercise 7.4: the student's ``fn(f, x, h=1e-6)`` -> the Jacobian ``J[i, j] = d f_i / d x_j`` by
-    finite differences.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``jacobian(f, x, h=1e-6)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    finite differences."""
     cases = _jacobian_cases()
     failure = _student.first_failure(fn, cases, _jacobian_reference, name="jacobian", rel=1e-4, abs_=1e-6,
                                      what="the Jacobian", slips=_JACOBIAN_SLIPS)
-    return _student.verdict("7.4", "jacobian", failure,
-                            "your Jacobian matches on a linear map, a nonlinear one and the bounce map of a setup "
-                            "you had not seen (against the library's analysis of it).")
+    return verdict(failure, "your Jacobian matches on a linear map, a nonlinear one and the bounce map of a setup "
+                   "you had not seen (against the library's analysis of it).")
 
 
 def _as_pairs(lam):
@@ -456,20 +390,10 @@ _EIG_SLIPS = (
 )
 
 
-@wrong_answers(lambda fn: [(lambda s, f=f: f(s),) for f in (_eig_at_guess, _eig_of_residual)])
+@exercise("7.5", "loop_eigenvalues", wrong=lambda fn: [(lambda s, f=f: f(s),) for f in (_eig_at_guess, _eig_of_residual)])
 def ex7_loop_eigenvalues(fn) -> CheckResult:
     """Exercise 7.5: the student's ``fn(setup)`` -> the eigenvalues of the bounce map (ideal
-    Controller 2) at its fixed point, from the student's own Jacobian.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``loop_eigenvalues(setup)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    Controller 2) at its fixed point, from the student's own Jacobian."""
     cases = [{"setup": s} for s in _UNSEEN_LOOPS]
     rec = _Recorded(fn, _as_pairs)
     failure = _student.first_failure(rec if callable(fn) else fn, cases,
@@ -477,9 +401,8 @@ def ex7_loop_eigenvalues(fn) -> CheckResult:
                                      name="loop_eigenvalues", rel=0.0, abs_=1e-4,
                                      what="the eigenvalues (rows: real, imaginary part)", slips=_EIG_SLIPS)
     failure = _name_slip(failure, rec, _EIG_SLIPS)
-    return _student.verdict("7.5", "loop_eigenvalues", failure,
-                            f"your eigenvalues match the library's analysis of the bounce map on {len(cases)} "
-                            "setups you had not seen (other Hr, real e and gains).")
+    return verdict(failure, f"your eigenvalues match the library's analysis of the bounce map on {len(cases)} "
+                   "setups you had not seen (other Hr, real e and gains).")
 
 
 def _time_poly(gT, Kp, Ki):
@@ -511,24 +434,14 @@ def _closed_loop(tf):
     return p / p[0]
 
 
-@wrong_answers(lambda fn: [
+@exercise("7.6", "time_loop", wrong=lambda fn: [
     (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), gT * Kp], [1, -1, 0, 0], dt),),
     (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), -gT * Kp], [1, -1, 0], dt),),
     (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), -gT * Kp], [1, -1, 0, 0]),)])
 def ex7_time_loop(fn) -> CheckResult:
     """Exercise 7.6: the student's ``fn(gT, Kp, Ki, dt)`` -> the time loop's open-loop transfer
     function ``L(z)`` (python-control, discrete with sample time ``dt``) whose closed loop
-    ``1 + L(z) = 0`` is ``z^3 - z^2 + g_T (Kp + Ki) z - g_T Kp``.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``time_loop(gT, Kp, Ki, dt)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    ``1 + L(z) = 0`` is ``z^3 - z^2 + g_T (Kp + Ki) z - g_T Kp``."""
     import control
 
     failure = None
@@ -562,10 +475,5 @@ def ex7_time_loop(fn) -> CheckResult:
                    f"{np.round(want, 6).tolist()}; yours gives {np.round(got, 6).tolist()} (tolerance rel 1e-9)."
                    + (f" Likely: {hint}." if hint else ""))
         break
-    return _student.verdict("7.6", "time_loop", failure,
-                            f"your loop's closed-loop polynomial is the time loop's on {len(_UNSEEN_TIME_LOOPS)} "
-                            "cases you had not seen.")
-
-
-__all__ = ["ex7_period1_hits", "ex7_lowest_crank_speed", "ex7_bounce_map", "ex7_jacobian", "ex7_loop_eigenvalues", "ex7_time_loop",
-           "ex7_crank_window", "ex7_unstable_gain_scale"]
+    return verdict(failure, f"your loop's closed-loop polynomial is the time loop's on {len(_UNSEEN_TIME_LOOPS)} "
+                   "cases you had not seen.")

@@ -20,7 +20,7 @@ from ...machine.linkage import Linkage, plate_state
 from ...machine.motor import propagate_crank
 from ...sim.stages import plate_at
 from . import _student
-from ._base import CheckResult, wrong_answers
+from ._base import CheckResult, exercise, verdict
 
 _LK = Linkage()
 _RNG = np.random.default_rng(20050709)
@@ -62,25 +62,14 @@ _PLATE_SLIPS = (
 )
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _PLATE_SLIPS])
+@exercise("9.1", "my_plate", slips=_PLATE_SLIPS)
 def ex9_plate(fn) -> CheckResult:
     """Exercise 9.1: ``fn(theta, omega) -> (Y, V)``, the plate's displacement above the stroke's
-    lowest point [m] and its speed [m/s] (Eq. 1 and its derivative, the paper's linkage).
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_plate(theta, omega)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    lowest point [m] and its speed [m/s] (Eq. 1 and its derivative, the paper's linkage)."""
     failure = _student.first_failure(fn, _PLATE_CASES, _plate, name="my_plate", rel=1e-10, abs_=1e-12,
                                      slips=_PLATE_SLIPS, what="(Y, V)")
-    return _student.verdict("9.1", "my_plate", failure,
-                            f"Y and V match the linkage's on {len(_PLATE_CASES)} crank states you had not seen "
-                            "(to 1e-10): your Eq. 1 now moves the plate.")
+    return verdict(failure, f"Y and V match the linkage's on {len(_PLATE_CASES)} crank states you had not seen "
+                   "(to 1e-10): your Eq. 1 now moves the plate.")
 
 
 # ----- the whole run --------------------------------------------------------------------------
@@ -247,24 +236,9 @@ def _culprit(ref, machine: dict, plate):
     return None
 
 
+@exercise("9.run", None)
 def lifter_run(mine, reference, machine: dict, plate=None, names: dict | None = None) -> CheckResult:
-    """The whole run: your machine's hits against the library's, to 1e-9 s, 1e-9 m and 1e-8 m/s.
-
-    Parameters
-    ----------
-    mine, reference : SimResult
-        Your run and the library's, of the same setup.
-    machine : dict
-        The parts your run used, as :func:`~lifter_lib.sim.simulate`'s keywords.
-    plate : callable, optional
-        Your ``plate(theta, omega)``.
-    names : dict, optional
-        Keyword -> (your function's name, its exercise) for the message.
-
-    Returns
-    -------
-    CheckResult
-    """
+    """The whole run: your machine's hits against the library's, to 1e-9 s, 1e-9 m and 1e-8 m/s."""
     names = names or {}
     dep = _first_departure(mine, reference)
     n = len(reference.collisions)
@@ -282,6 +256,3 @@ def lifter_run(mine, reference, machine: dict, plate=None, names: dict | None = 
     ex = f" (Exercise {exercise})" if exercise else ""
     return CheckResult(False, f"{what}. The first part that differs, run on the library's states: your "
                               f"`{fn_name}`{ex}: {detail}.")
-
-
-__all__ = ["ex9_plate", "lifter_run"]

@@ -31,8 +31,8 @@ from ...sim.presets import preset
 from ...sim.simulator import simulate
 from ...stability.bounce_map import LoopSetup, loop_gains, loop_polynomials
 from . import _student
-from ._base import CheckResult, close_to, wrong_answers
-from .ch05 import _walk
+from ._base import CheckResult, close_to, exercise, verdict
+from ._ch05 import _walk
 
 
 def _steps_pending(upto: str) -> str:
@@ -72,25 +72,14 @@ _INCOMING_CASES = (
 )
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _INCOMING_SLIPS])
+@exercise("6.1", "my_incoming_speed", slips=_INCOMING_SLIPS)
 def ex6_incoming_speed(fn) -> CheckResult:
     """Exercise 6.1: ``fn(t_prev, y_prev, t, Y, g=G) -> V_bf``, the ball's speed just before hit k from the
-    last two hit times and heights (a drag-free flight, no e), on cases the chapter never used.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_incoming_speed``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    last two hit times and heights (a drag-free flight, no e), on cases the chapter never used."""
     failure = _student.first_failure(fn, _INCOMING_CASES, _incoming, name="my_incoming_speed", slips=_INCOMING_SLIPS,
                                      what="V_bf [m/s]")
-    return _student.verdict("6.1", "my_incoming_speed", failure,
-                            f"your V_bf(k) is the flight's on {len(_INCOMING_CASES)} pairs of hits you had not seen "
-                            "(equal and unequal heights, the drop, another g).")
+    return verdict(failure, f"your V_bf(k) is the flight's on {len(_INCOMING_CASES)} pairs of hits you had not seen "
+                   "(equal and unequal heights, the drop, another g).")
 
 
 # ----- step 2: the rebound and the next hit (Eqs. 12-13, 19) -----------------------------------------------
@@ -131,25 +120,14 @@ _PREDICTION_CASES = (
 )
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _PREDICTION_SLIPS])
+@exercise("6.2", "my_prediction", slips=_PREDICTION_SLIPS)
 def ex6_prediction(fn) -> CheckResult:
     """Exercise 6.2: ``fn(V_bf, V_plate, Y, Ypref, e, mass_ratio=0.0, g=G) -> (V_ba, T_ref, V_bf_next)``: the
-    rebound by Eq. 12 (Eq. 13 for m/M = 0), the next hit's time by Eq. 19 and the speed it arrives at.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_prediction``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    rebound by Eq. 12 (Eq. 13 for m/M = 0), the next hit's time by Eq. 19 and the speed it arrives at."""
     failure = _student.first_failure(fn, _PREDICTION_CASES, _prediction, name="my_prediction",
                                      slips=_PREDICTION_SLIPS, what="(V_ba, T_ref, V_bf_next)")
-    return _student.verdict("6.2", "my_prediction", failure,
-                            f"your rebound, next hit time and arrival speed match Eqs. 12-13 and 19 on "
-                            f"{len(_PREDICTION_CASES)} hits you had not seen (light plates among them).")
+    return verdict(failure, f"your rebound, next hit time and arrival speed match Eqs. 12-13 and 19 on "
+                   f"{len(_PREDICTION_CASES)} hits you had not seen (light plates among them).")
 
 
 # ----- step 3: the feedforward plate speed (Eqs. 14-15, the first part of Eq. 20) and T_des (Eq. 16) -----
@@ -178,25 +156,14 @@ _FEEDFORWARD_CASES = (
 )
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _FEEDFORWARD_SLIPS])
+@exercise("6.3", "my_feedforward", slips=_FEEDFORWARD_SLIPS)
 def ex6_feedforward(fn) -> CheckResult:
     """Exercise 6.3: ``fn(Hr, Ypref, V_bf_next, e, g=G) -> (V_ff, T_des)``: the plate speed that sends the
-    ball up to Hr (Eqs. 14-15, the feedforward of Eq. 20, V_bf < 0) and the interval of that bounce (Eq. 16).
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_feedforward``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    ball up to Hr (Eqs. 14-15, the feedforward of Eq. 20, V_bf < 0) and the interval of that bounce (Eq. 16)."""
     failure = _student.first_failure(fn, _FEEDFORWARD_CASES, _feedforward, name="my_feedforward",
                                      slips=_FEEDFORWARD_SLIPS, what="(V_ff, T_des)")
-    return _student.verdict("6.3", "my_feedforward", failure,
-                            f"your feedforward plate speed and T_des match Eqs. 15-16 on {len(_FEEDFORWARD_CASES)} "
-                            "cases you had not seen (Hr from 0.22 to 0.8 m).")
+    return verdict(failure, f"your feedforward plate speed and T_des match Eqs. 15-16 on {len(_FEEDFORWARD_CASES)} "
+                   "cases you had not seen (Hr from 0.22 to 0.8 m).")
 
 
 # ----- step 4: the time loop (Eqs. 17 and 20) ----------------------------------------------------------------
@@ -224,24 +191,13 @@ _TIME_CASES = (
 )
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _TIME_SLIPS])
+@exercise("6.4", "my_time_feedback", slips=_TIME_SLIPS)
 def ex6_time_feedback(fn) -> CheckResult:
     """Exercise 6.4: ``fn(T, T_des, sum_eT, Kp, Ki) -> (dVm, e_T, new_sum_eT)``: the PI time loop of
-    Eqs. 17 and 20 (crank units: ``dVm`` is added to the crank-speed target).
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_time_feedback``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    Eqs. 17 and 20 (crank units: ``dVm`` is added to the crank-speed target)."""
     failure = _student.first_failure(fn, _TIME_CASES, _time_feedback, name="my_time_feedback", slips=_TIME_SLIPS,
                                      what="(dVm, e_T, new_sum_eT)")
-    return _student.verdict("6.4", "my_time_feedback", failure,
-                            f"your time loop matches Eqs. 17 and 20 on {len(_TIME_CASES)} hits you had not seen.")
+    return verdict(failure, f"your time loop matches Eqs. 17 and 20 on {len(_TIME_CASES)} hits you had not seen.")
 
 
 # ----- step 5: the height loop with its limits (Eqs. 18 and 21) ------------------------------------------------
@@ -277,26 +233,15 @@ def _height_cases():
     )
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _HEIGHT_SLIPS])
+@exercise("6.5", "my_height_feedback", slips=_HEIGHT_SLIPS)
 def ex6_height_feedback(fn) -> CheckResult:
     """Exercise 6.5: ``fn(Y, sum_ey, Ypref, Kpy, Kiy, theta_refs) -> (theta_ref, e_y, new_sum_ey)``: the PI
-    height loop of Eqs. 18 and 21 in crank units, kept inside the usable stroke.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_height_feedback``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    height loop of Eqs. 18 and 21 in crank units, kept inside the usable stroke."""
     cases = _height_cases()
     failure = _student.first_failure(fn, cases, _height_feedback, name="my_height_feedback", slips=_HEIGHT_SLIPS,
                                      what="(theta_ref, e_y, new_sum_ey)")
-    return _student.verdict("6.5", "my_height_feedback", failure,
-                            f"your height loop matches Eqs. 18 and 21 on {len(cases)} hits you had not seen, two "
-                            "of them at the limits.")
+    return verdict(failure, f"your height loop matches Eqs. 18 and 21 on {len(cases)} hits you had not seen, two "
+                   "of them at the limits.")
 
 
 # ----- the hits the check replays: recorded from runs the chapter does not show ------------------------
@@ -514,27 +459,17 @@ def _first_difference(got, want) -> str:
     return "the targets differ"
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _C1_SLIPS])
+@exercise("6.6", "my_controller1", slips=_C1_SLIPS)
 def ex6_controller1(fn) -> CheckResult:
     """Exercise 6.6: the student's Controller 1, ``fn(state, meas, params) -> (targets, new_state)``, made of
     the five steps, against the library's (crank units, the course's options) on twelve hits of three runs
-    the chapter never shows and one made-up hit (a light, fast plate).
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``my_controller1(state, meas, params) -> (targets, new_state)``.
-
-    Returns
-    -------
-    CheckResult
-    """
+    the chapter never shows and one made-up hit (a light, fast plate)."""
     cases = _controller1_cases()
     failure = _walk(fn, cases, next_targets, _same_step, name="my_controller1", show=lambda c: _describe(*c),
                     slips=_C1_SLIPS, exercise_hint=_first_difference, probe=cases[-1])
-    return _student.verdict("6.6", "my_controller1", failure and failure + _steps_pending("6.6"),
-                            f"your Controller 1 gives the course's targets and state on {len(cases)} hits you had "
-                            "not seen (other Hr, noise, e errors either way, Eq. 12, first hits).")
+    return verdict(failure and failure + _steps_pending("6.6"),
+                   f"your Controller 1 gives the course's targets and state on {len(cases)} hits you had "
+                   "not seen (other Hr, noise, e errors either way, Eq. 12, first hits).")
 
 
 # ----- the time loop's characteristic polynomial (Section 6.6) ------------------------------------------
@@ -586,20 +521,10 @@ def _same_poly(a, b) -> bool:
     return x.shape == y.shape and bool(np.allclose(x, y, rtol=1e-9, atol=1e-12))
 
 
-@wrong_answers(lambda fn: [(slip,) for slip, _ in _POLY_SLIPS])
+@exercise("6.7", "my_time_loop", slips=_POLY_SLIPS)
 def ex6_time_loop_polynomial(fn) -> CheckResult:
     """Exercise 6.7: the student's ``fn(g_T, Kp, Ki) -> coefficients`` (highest power first) of the
-    time loop's characteristic polynomial, against :func:`lifter_lib.stability.loop_polynomials`.
-
-    Parameters
-    ----------
-    fn : callable
-        Your ``fn(g_T, Kp, Ki) -> coefficients`` (highest power first).
-
-    Returns
-    -------
-    CheckResult
-    """
+    time loop's characteristic polynomial, against :func:`lifter_lib.stability.loop_polynomials`."""
     cases = _poly_cases()
 
     def differs(got, want):
@@ -608,39 +533,21 @@ def ex6_time_loop_polynomial(fn) -> CheckResult:
     failure = _walk(fn, [c[:3] for c in cases], lambda gT, Kp, Ki: next(c[3] for c in cases if c[:3] == (gT, Kp, Ki)),
                     _same_poly, name="my_time_loop", show=lambda c: f"g_T = {c[0]:.5g}, Kp = {c[1]:g}, Ki = {c[2]:g}",
                     slips=_POLY_SLIPS, exercise_hint=differs)
-    return _student.verdict("6.7", "my_time_loop", failure,
-                            f"your polynomial matches the bounce map's time loop for {len(cases)} gain settings you "
-                            "had not seen.")
+    return verdict(failure, f"your polynomial matches the bounce map's time loop for {len(cases)} gain settings you "
+                   "had not seen.")
 
 
 # ----- end-of-chapter exercise ----------------------------------------------------------------------------
+@exercise("6.8", "the loop gain")
 def ex6_time_loop_gain(units, answer) -> CheckResult:
-    """Exercise 6.8: the per-bounce gain of the proportional time loop, Kp = 30, e = 0.63 (real).
-
-    Parameters
-    ----------
-    units : {'crank', 'plate'}
-        How Controller 1's gains are read.
-    answer : float
-        Your per-bounce loop gain.
-
-    Returns
-    -------
-    CheckResult
-    """
+    """Exercise 6.8: the per-bounce gain of the proportional time loop, Kp = 30, e = 0.63 (real)."""
     k = Linkage()
     dY = float(k.dheight(k.theta_from_displacement(k.stroke / 2)))
     base = 30.0 * 2 * (1 + 0.63) / G
     if not isinstance(units, str) or units not in ("crank", "plate"):
         return CheckResult(False, "units must be 'crank' or 'plate'")
     expected = base * dY if units == "crank" else base
-    res = close_to(answer, expected, rel=2e-3, what=f"the loop gain ({units} units)",
-                   hint="(tolerance rel 2e-3) Chain: e_T -> speed target -> plate speed (dY/dtheta at Y_pref in "
-                        "crank units, 1 in plate units) -> launch speed (1 + e) -> interval (2/g); a value near "
-                        "half of yours forgets that the interval is the rise and the fall (2/g).")
-    _student.record("6.8", "the loop gain", res.ok)
-    return res
-
-
-__all__ = ["ex6_incoming_speed", "ex6_prediction", "ex6_feedforward", "ex6_time_feedback", "ex6_height_feedback",
-           "ex6_controller1", "ex6_time_loop_polynomial", "ex6_time_loop_gain"]
+    return close_to(answer, expected, rel=2e-3, what=f"the loop gain ({units} units)",
+                    hint="(tolerance rel 2e-3) Chain: e_T -> speed target -> plate speed (dY/dtheta at Y_pref in "
+                         "crank units, 1 in plate units) -> launch speed (1 + e) -> interval (2/g); a value near "
+                         "half of yours forgets that the interval is the rise and the fall (2/g).")
