@@ -19,6 +19,13 @@ from lifter_lib.control.controller1 import (
     choose_revolution,
 )
 from lifter_lib.course import checks
+from lifter_lib.course.checks._base import EXERCISES
+
+KEY = {fn.__name__: key for key, fn in EXERCISES.items()}  # "ex6_prediction" -> "6.2"
+
+
+def _check(name, *args):
+    return checks.check(KEY[name], *args)
 
 
 # ----- Chapter 6's five steps, as the chapter's solution writes them ------------------------------------------
@@ -113,7 +120,7 @@ SOLUTIONS = {
 @pytest.mark.parametrize("name", list(SOLUTIONS))
 def test_a_step_check_accepts_the_solution_and_a_differently_written_one(name):
     for fn in SOLUTIONS[name]:
-        res = getattr(checks, name)(fn)
+        res = _check(name, fn)
         assert res, res.message
 
 
@@ -160,7 +167,7 @@ WRONG = {
 @pytest.mark.parametrize("name, i", [(n, i) for n, ws in WRONG.items() for i in range(len(ws))])
 def test_a_step_check_names_the_slip_a_student_makes(name, i):
     fn, words = WRONG[name][i]
-    res = getattr(checks, name)(fn)
+    res = _check(name, fn)
     assert not res and words in res.message, res.message
 
 
@@ -201,7 +208,7 @@ def test_a_check_given_a_function_returning_none_calls_it_at_most_twice(name):
     def none(*args):
         calls.append(args)
 
-    res = getattr(checks, name)(none)
+    res = _check(name, none)
     assert not res and len(calls) <= 2 and "None" in res.message, (len(calls), res.message)
 
 
@@ -213,7 +220,7 @@ def test_a_check_stops_at_the_first_failing_case(name):
         calls.append(args)
         raise ValueError("math domain error")
 
-    res = getattr(checks, name)(raises)
+    res = _check(name, raises)
     assert not res and len(calls) == 1 and "raised ValueError" in res.message and "case 1 of" in res.message
 
 
@@ -221,7 +228,7 @@ def test_a_check_stops_at_the_first_failing_case(name):
 def test_a_check_records_its_verdict_for_the_chapters_later_cells(name):
     from lifter_lib.course.checks import _student
 
-    getattr(checks, name)(lambda *a: None)
+    _check(name, lambda *a: None)
     assert any(not ok for ok, _ in _student.STATUS.values())
 
 

@@ -65,7 +65,7 @@ def test_solution_run_records_check_calls_and_their_wrong_answers(solution_runs,
     run = solution_runs(path)
     assert run is solution_runs(path) and run.errors == []
     assert [(r["check"], r["ok"], r["is_result"]) for r in run.checks] == [
-        ("ex1_plate_height", True, True), ("ex1_stroke", False, True)]
+        ("1.1", True, True), ("1.2", False, True)]
     wrong = run.checks[0]["wrong"]
     assert len(wrong) >= 5 and not any(w["ok"] for w in wrong) and all(w["message"] for w in wrong)
     assert "Correct" in run.nb.cells[3].outputs[0]["data"]["text/plain"]

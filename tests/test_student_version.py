@@ -144,7 +144,7 @@ def test_fixture_solution_runs_cleanly(built, solution_runs):
     """The fixture's solution version runs without error (so the stub is what stops the student's)."""
     src, _ = built
     run = solution_runs(src / FIXTURE_NAME)
-    assert not run.errors and [r["check"] for r in run.checks] == ["ex1_stroke", "ex1_rise_angle_deg"]
+    assert not run.errors and [r["check"] for r in run.checks] == ["1.2", "1.3"]
 
 
 # ----- the stripping rules ----------------------------------------------------------------------
