@@ -102,7 +102,7 @@ def test_ex4_e_interval_accepts_the_library_and_a_linregress_version():
 @pytest.mark.parametrize(("wrong", "words"), [
     (lambda t: (1 / e_linregress(t)[0], (1 / e_linregress(t)[1][1], 1 / e_linregress(t)[1][0])), ["expected (e, low, high)"]),
     (_ch04._slip_ratio_mean, ["mean of the ratios"]),
-    (_ch04._slip_normal, ["1.96"]),
+    (_ch04._E_INTERVAL_SLIPS[3][0], ["1.96"]),
     (_ch04._slip_no_exp, ["log e"]),
 ])
 def test_ex4_e_interval_rejects_the_slips_and_names_them(wrong, words):

@@ -238,7 +238,7 @@ def test_time_loop_check_names_the_slips(wrong, words):
 
 
 def test_period1_check_names_slips_even_when_the_count_differs():
-    res = checks.check("7.1", _ch07._SLIPS[0][1])
+    res = checks.check("7.1", _ch07._SLIPS[0][0])
     assert not res and "upside down" in res.message
     assert "degrees" in checks.check("7.1", lambda w, e, lk: np.degrees(period1_hits(w, e, lk))).message
     assert "raised TypeError" in checks.check("7.1", lambda w, e: 0).message

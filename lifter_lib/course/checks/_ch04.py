@@ -159,15 +159,8 @@ def _e_interval_cases():
     return cases
 
 
-def _slip_ratio_mean(times):
-    T = np.diff(np.asarray(times, float))
-    r = T[1:] / T[:-1]
-    return float(r.mean()), (float(r.min()), float(r.max()))
-
-
 def _log_fit(x, dof_less=2, q=None):
-    """e and its interval from the line log x(k) = a + k log e, with Student's t on n - ``dof_less``
-    degrees of freedom (or the quantile ``q``)."""
+    """e and its interval from the line log x(k) = a + k log e, Student's t on n - ``dof_less`` (or ``q``)."""
     from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
 
     fit = stats.linregress(np.arange(x.size), np.log(x))
@@ -175,64 +168,39 @@ def _log_fit(x, dof_less=2, q=None):
     return float(np.exp(fit.slope)), (float(np.exp(fit.slope - q * fit.stderr)), float(np.exp(fit.slope + q * fit.stderr)))
 
 
-def _slip_normal(times):
-    return _log_fit(np.diff(np.asarray(times, float)), q=1.96)
-
-
-def _slip_times_not_intervals(times):
-    t = np.asarray(times, float)
-    return _log_fit(t - t[0] + 1e-3)
+def _slip_ratio_mean(times):
+    T = np.diff(np.asarray(times, float))
+    r = T[1:] / T[:-1]
+    return float(r.mean()), (float(r.min()), float(r.max()))
 
 
 def _slip_no_exp(times):
-    e, (lo, hi) = fit_log_intervals(np.diff(np.asarray(times, float)))
+    e, (lo, hi) = fit_log_intervals(np.diff(times))
     return math.log(e), (math.log(lo), math.log(hi))
-
-
-def _slip_dof(times):
-    return _log_fit(np.diff(np.asarray(times, float)), dof_less=1)
 
 
 _E_INTERVAL_SLIPS = [
     (_slip_no_exp, "your numbers look like log e: take np.exp of the slope (and of its interval ends)"),
     (_slip_ratio_mean, "this is the mean of the ratios T(k+1)/T(k); fit the straight line log T(k) = a + k log e "
                        "instead (np.polyfit or scipy.stats.linregress on k and np.log(T))"),
-    (_slip_times_not_intervals, "fit the intervals T(k) = t(k+1) - t(k), not the impact times themselves"),
-    (_slip_normal, "e is right but the interval is too narrow: use Student's t with n - 2 degrees of freedom, "
-                   "scipy.stats.t.ppf(0.975, n - 2), not 1.96 (n = number of intervals)"),
-    (_slip_dof, "e is right but the interval is off: a straight line has 2 parameters, so t has n - 2 degrees "
-                "of freedom (n = number of intervals), not n - 1"),
+    (lambda t: _log_fit(t - t[0] + 1e-3), "fit the intervals T(k) = t(k+1) - t(k), not the impact times themselves"),
+    (lambda t: _log_fit(np.diff(t), q=1.96),
+     "e is right but the interval is too narrow: use Student's t with n - 2 degrees of freedom, "
+     "scipy.stats.t.ppf(0.975, n - 2), not 1.96 (n = number of intervals)"),
+    (lambda t: _log_fit(np.diff(t), dof_less=1),
+     "e is right but the interval is off: a straight line has 2 parameters, so t has n - 2 degrees "
+     "of freedom (n = number of intervals), not n - 1"),
 ]
-
-
-def _flat(fn, name):
-    """``fn(times)`` as ``[e, low, high]`` when it has the form ``(e, (low, high))``; else as it came."""
-    def flat(times):
-        out = fn(times)
-        try:
-            e, (lo, hi) = out
-            return [e, lo, hi]
-        except (TypeError, ValueError):
-            return out
-    flat.__name__ = name
-    return flat
-
-
-def _e_reference(times):
-    e, (lo, hi) = fit_log_intervals(np.diff(times))
-    return [e, lo, hi]
 
 
 @exercise("4.2", "e_with_interval", slips=_E_INTERVAL_SLIPS)
 def ex4_e_interval(fn) -> CheckResult:
     """Exercise 4.2 (§4.3): the student's ``fn(times) -> (e, (lo, hi))``, e and its 95 % interval by
     the regression of log T(k) on k, on sequences the student has not seen."""
-    name = getattr(fn, "__name__", "e_with_interval")
     cases = [{"times": t} for t in _e_interval_cases()]
-    slips = [(lambda t, s=slip: list(_as_list(s(t))), hint) for slip, hint in _E_INTERVAL_SLIPS]
-    failure = _student.first_failure(_flat(fn, name) if callable(fn) else fn, cases, _e_reference,
-                                     name=name, rel=1e-6, abs_=1e-9, slips=slips,
-                                     what="(e, low, high)")
+    failure = _student.first_failure(fn, cases, lambda t: fit_log_intervals(np.diff(t)),
+                                     name=getattr(fn, "__name__", "e_with_interval"), rel=1e-6, abs_=1e-9,
+                                     slips=_E_INTERVAL_SLIPS, what="(e, low, high)", convert=_as_list)
     return verdict(failure, f"your e and 95 % interval match on {len(cases)} sequences you had not seen.")
 
 

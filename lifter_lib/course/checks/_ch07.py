@@ -40,88 +40,46 @@ def _hits(omega, e, lk, K_factor=1.0):
                                                     e, 1, lk)])
 
 
-# the slips, each as the hit angles it would produce: (name, function of (omega, e, linkage))
+# the slips, each as the hit angles it would produce: (function of (omega, e, linkage), hint)
 _SLIPS = (
-    ("the restitution ratio is upside down: the period-1 condition has (1 - e)/(1 + e), not (1 + e)/(1 - e)",
-     lambda w, e, lk: _hits(w, e, lk, ((1 + e) / (1 - e)) / ((1 - e) / (1 + e)))),
-    ("a factor 2 in the period: one revolution lasts T = 2 pi / omega and the ball leaves at g T / 2, "
-     "so Y'(theta) omega^2 = (1-e)/(1+e) g pi",
-     lambda w, e, lk: _hits(w, e, lk, 2.0)),
-    ("a factor 1/2 in the period: one revolution lasts T = 2 pi / omega, not pi / omega",
-     lambda w, e, lk: _hits(w, e, lk, 0.5)),
-    ("e where (1 - e)/(1 + e) belongs: the ball must leave as fast as it arrived, v = (1 + e) V_L - e (-v)",
-     lambda w, e, lk: _hits(w, e, lk, e / ((1 - e) / (1 + e)))),
-    ("the angles are in degrees; return radians",
-     lambda w, e, lk: np.degrees(_hits(w, e, lk))),
+    (lambda w, e, lk: _hits(w, e, lk, ((1 + e) / (1 - e)) / ((1 - e) / (1 + e))),
+     "the restitution ratio is upside down: the period-1 condition has (1 - e)/(1 + e), not (1 + e)/(1 - e)"),
+    (lambda w, e, lk: _hits(w, e, lk, 2.0),
+     "a factor 2 in the period: one revolution lasts T = 2 pi / omega and the ball leaves at g T / 2, "
+     "so Y'(theta) omega^2 = (1-e)/(1+e) g pi"),
+    (lambda w, e, lk: _hits(w, e, lk, 0.5), "a factor 1/2 in the period: one revolution lasts T = 2 pi / omega, not pi / omega"),
+    (lambda w, e, lk: _hits(w, e, lk, e / ((1 - e) / (1 + e))),
+     "e where (1 - e)/(1 + e) belongs: the ball must leave as fast as it arrived, v = (1 + e) V_L - e (-v)"),
+    (lambda w, e, lk: np.degrees(_hits(w, e, lk)), "the angles are in degrees; return radians"),
 )
 
 
-def _numbers_or_as_is(out, convert):
-    """``convert(out)``, or ``out`` itself when it is not numbers (the check then says what it is)."""
-    if out is None or isinstance(out, (str, bytes, dict)):
-        return out
-    try:
-        return convert(out)
-    except (TypeError, ValueError):
-        return out
-
-
 class _Recorded:
-    """The student's function with its output converted, remembering the last case and result
-    (a failure whose count differs can then still be matched with a slip, without a second call)."""
+    """The student's function, remembering its last case and output (for :func:`_angle_slip`)."""
 
-    def __init__(self, fn, convert):
-        self.fn, self.convert, self.last = fn, convert, None
+    def __init__(self, fn):
+        self.fn, self.last = fn, None
 
     def __call__(self, *args):
         self.last = None
-        out = _numbers_or_as_is(self.fn(*args), self.convert)
+        out = self.fn(*args)
         self.last = (args, out)
         return out
-
-
-def _name_slip(failure, rec, slips):
-    """Add the slip that the failing case's result matches, when first_failure could not (shape)."""
-    if failure is None or "Likely:" in failure or rec.last is None:
-        return failure
-    args, out = rec.last
-    try:
-        got = np.asarray(out, dtype=float)
-    except (TypeError, ValueError):
-        return failure
-    for slip, hint in slips:
-        try:
-            alt = np.asarray(slip(*args), dtype=float)
-        except Exception:  # noqa: BLE001 - a slip may not be defined on every case
-            continue
-        if alt.shape == got.shape and np.allclose(got, alt, rtol=1e-6, atol=1e-5):
-            return failure + f" Likely: {hint}."
-    return failure
 
 
 def _sorted_angles(out):
     return np.sort(np.atleast_1d(np.asarray(out, dtype=float)).ravel())
 
 
-def _wrong_period1_functions(fn):
-    """Plausible wrong answers for :func:`ex7_period1_hits`: every slip, and "no orbit ever"."""
-    wrong = [(lambda w, e, lk, s=slip: s(w, e, lk),) for _, slip in _SLIPS]
-    wrong.append((lambda w, e, lk: np.array([]),))
-    wrong.append((lambda w, e, lk: np.sort(np.concatenate([_hits(w, e, lk), _hits(w, e, lk) + 2 * np.pi])),))
-    return wrong
-
-
-@exercise("7.1", "period1_hits", wrong=_wrong_period1_functions)
+@exercise("7.1", "period1_hits", wrong=lambda fn: [(slip,) for slip, _ in _SLIPS] + [
+    (lambda w, e, lk: np.array([]),), (lambda w, e, lk: np.r_[_hits(w, e, lk), _hits(w, e, lk) + 2 * np.pi],)])
 def ex7_period1_hits(fn) -> CheckResult:
     """Exercise 7.1: the student's ``fn(omega, e, linkage)`` -> crank angles [rad] of the period-1
     hits on the rising branch (one hit per revolution), in any order."""
     cases = [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS]
-    rec = _Recorded(fn, _sorted_angles)
-    slips = [(lambda w, e, lk, f=f: np.sort(f(w, e, lk)), h) for h, f in _SLIPS]
-    failure = _student.first_failure(rec if callable(fn) else fn, cases, lambda w, e, lk: np.sort(_hits(w, e, lk)),
-                                     name="period1_hits", rel=0.0, abs_=1e-6, slips=slips,
-                                     what="the hit angles [rad] (one per period-1 hit, on the rising branch)")
-    failure = _name_slip(failure, rec, slips)
+    failure = _student.first_failure(fn, cases, _hits, name="period1_hits", rel=0.0, abs_=1e-6, slips=_SLIPS,
+                                     what="the hit angles [rad] (one per period-1 hit, on the rising branch)",
+                                     convert=_sorted_angles)
     return verdict(failure, f"the period-1 hits match the library in {len(cases)} cases you had not seen "
                    "(other speeds, restitutions and linkages, one with no orbit).")
 
@@ -253,7 +211,7 @@ def ex7_bounce_map(fn) -> CheckResult:
     """Exercise 7.3: the student's ``fn(x, setup)`` -> the state at the next hit (the bounce map with
     an ideal Controller 2, in the order of ``st.STATE_NAMES``)."""
     cases = _map_cases()
-    rec = _Recorded(fn, lambda out: out)
+    rec = _Recorded(fn)
     failure = _student.first_failure(rec if callable(fn) else fn, cases, _map_reference, name="my_bounce_map",
                                      rel=1e-7, abs_=1e-8, what="the state at the next hit", slips=_MAP_SLIPS)
     failure = _angle_slip(failure, rec)
@@ -370,37 +328,23 @@ def _as_pairs(lam):
     return np.column_stack([lam.real[order], lam.imag[order]])
 
 
-
-
-def _eig_at_guess(setup):
-    return np.linalg.eigvals(_jacobian_right(lambda x: bounce_map(x, setup), orbit_guess(setup)))
-
-
-def _eig_of_residual(setup):
-    i = _UNSEEN_LOOPS.index(setup)
-    return _loop(i).eigenvalues - 1.0
-
-
 _EIG_SLIPS = (
-    (lambda s: _as_pairs(_eig_at_guess(s)),
+    (lambda s: np.linalg.eigvals(_jacobian_right(lambda x: bounce_map(x, s), orbit_guess(s))),
      "that is the Jacobian at the starting guess: differentiate at the fixed point (after fsolve)"),
-    (lambda s: _as_pairs(_eig_of_residual(s)),
+    (lambda s: _loop(_UNSEEN_LOOPS.index(s)).eigenvalues - 1.0,
      "those are the eigenvalues of bounce_map(x) - x (the function given to fsolve), each 1 too small: "
      "differentiate the map itself"),
 )
 
 
-@exercise("7.5", "loop_eigenvalues", wrong=lambda fn: [(lambda s, f=f: f(s),) for f in (_eig_at_guess, _eig_of_residual)])
+@exercise("7.5", "loop_eigenvalues", slips=_EIG_SLIPS)
 def ex7_loop_eigenvalues(fn) -> CheckResult:
     """Exercise 7.5: the student's ``fn(setup)`` -> the eigenvalues of the bounce map (ideal
     Controller 2) at its fixed point, from the student's own Jacobian."""
     cases = [{"setup": s} for s in _UNSEEN_LOOPS]
-    rec = _Recorded(fn, _as_pairs)
-    failure = _student.first_failure(rec if callable(fn) else fn, cases,
-                                     lambda s: _as_pairs(_loop(_UNSEEN_LOOPS.index(s)).eigenvalues),
-                                     name="loop_eigenvalues", rel=0.0, abs_=1e-4,
-                                     what="the eigenvalues (rows: real, imaginary part)", slips=_EIG_SLIPS)
-    failure = _name_slip(failure, rec, _EIG_SLIPS)
+    failure = _student.first_failure(fn, cases, lambda s: _loop(_UNSEEN_LOOPS.index(s)).eigenvalues,
+                                     name="loop_eigenvalues", rel=0.0, abs_=1e-4, slips=_EIG_SLIPS,
+                                     what="the eigenvalues (rows: real, imaginary part)", convert=_as_pairs)
     return verdict(failure, f"your eigenvalues match the library's analysis of the bounce map on {len(cases)} "
                    "setups you had not seen (other Hr, real e and gains).")
 

@@ -37,46 +37,30 @@ def _unseen_sequences():
     ]
 
 
-def _slip_first_good(apex, Hr, tol):
-    good = np.nonzero(np.abs(np.asarray(apex) - Hr) <= tol)[0]
-    return float(good[0]) if good.size else math.nan
-
-
-def _slip_last_bad(apex, Hr, tol):
-    bad = np.nonzero(np.abs(np.asarray(apex) - Hr) > tol)[0]
-    if bad.size == 0:
-        return 0.0
-    return float(bad[-1]) if bad[-1] < len(apex) - 3 else math.nan
-
-
-def _slip_signed(apex, Hr, tol):
-    return _library_settle(np.where(np.asarray(apex) < Hr, Hr, apex), Hr, tol)
+def _outside(apex, Hr, tol):
+    return np.nonzero(np.abs(np.asarray(apex) - Hr) > tol)[0]
 
 
 def _slip_no_nan(apex, Hr, tol):
-    bad = np.nonzero(np.abs(np.asarray(apex) - Hr) > tol)[0]
+    bad = _outside(apex, Hr, tol)
     return float(bad[-1] + 1) if bad.size else 0.0
 
 
-def _slip_wrong_end(apex, Hr, tol):
-    bad = np.nonzero(np.abs(np.asarray(apex)[::-1] - Hr) > tol)[0]
-    return 0.0 if bad.size == 0 else float(bad[0] + 1)
-
-
-def _slip_count(apex, Hr, tol):
-    return float(np.sum(np.abs(np.asarray(apex) - Hr) > tol))
-
-
 _SETTLE_SLIPS = (
-    (_slip_first_good, "that is the first bounce inside the band; the ball may leave it again: count up to "
-                       "the bounce after the *last* one outside it"),
-    (_slip_last_bad, "off by one: the answer is the index of the last bounce outside the band plus one "
-                     "(the number of bounces before the ball stays inside)"),
-    (_slip_signed, "apexes below Hr count too: compare |apex - Hr| with tol"),
+    (lambda a, h, t: next((float(i) for i in np.nonzero(np.abs(np.asarray(a) - h) <= t)[0]), math.nan),
+     "that is the first bounce inside the band; the ball may leave it again: count up to the bounce after the "
+     "*last* one outside it"),
+    (lambda a, h, t: (n := _slip_no_nan(a, h, t)) and (n - 1 if n - 1 < len(a) - 3 else math.nan),
+     "off by one: the answer is the index of the last bounce outside the band plus one (the number of bounces "
+     "before the ball stays inside)"),
+    (lambda a, h, t: _library_settle(np.where(np.asarray(a) < h, h, a), h, t),
+     "apexes below Hr count too: compare |apex - Hr| with tol"),
     (_slip_no_nan, "a run that leaves the band within its last three bounces has not settled: return nan"),
-    (_slip_count, "that counts the bounces outside the band; the question is when the ball stays inside"),
-    (_slip_wrong_end, "that counts from the wrong end (the last bounce backwards): count from the first bounce, up to "
-                      "the bounce after the last one outside the band"),
+    (lambda a, h, t: float(_outside(a, h, t).size),
+     "that counts the bounces outside the band; the question is when the ball stays inside"),
+    (lambda a, h, t: float(next((i + 1 for i in _outside(np.asarray(a)[::-1], h, t)), 0.0)),
+     "that counts from the wrong end (the last bounce backwards): count from the first bounce, up to "
+     "the bounce after the last one outside the band"),
 )
 
 
@@ -86,29 +70,15 @@ def _flag(v):
     return np.where(np.isnan(v), -1.0, v) if v.shape == () else v
 
 
-def _flagged(fn):
-    """``fn`` with its NaN shown as -1 (what is not a number passes through, to be named)."""
-    def settle(apex, Hr, tol):
-        out = fn(apex.copy(), Hr, tol)
-        if out is None or isinstance(out, (str, bytes, dict, list, tuple)):
-            return out
-        try:
-            return _flag(out)
-        except (TypeError, ValueError):
-            return out
-    return settle
-
-
 @exercise("8.1", "settle_bounces", slips=_SETTLE_SLIPS)
 def ex8_settle_bounces(fn) -> CheckResult:
     """Exercise 8.1: the student's ``fn(apex, Hr, tol)`` -> the number of bounces before every later
     apex stays within ``tol`` of ``Hr``; 0 if all do, NaN if the sequence has not settled (one of
     its last three apexes is outside the band)."""
     cases = [{"apex": a, "Hr": h, "tol": t} for a, h, t in _unseen_sequences()]
-    failure = _student.first_failure(_flagged(fn) if callable(fn) else fn, cases,
-                                     lambda a, h, t: _flag(_library_settle(a, h, t)), name="settle_bounces",
-                                     rel=0.0, abs_=1e-9, what="the bounces to settle (-1 stands for nan: not settled)",
-                                     slips=[(lambda a, h, t, f=f: _flag(f(a, h, t)), w) for f, w in _SETTLE_SLIPS])
+    failure = _student.first_failure(fn, cases, _library_settle, name="settle_bounces", rel=0.0, abs_=1e-9,
+                                     what="the bounces to settle (-1 stands for nan: not settled)",
+                                     slips=_SETTLE_SLIPS, convert=_flag)
     return verdict(failure, f"your settle_bounces matches the library on {len(cases)} apex sequences you had not "
                    "seen (decaying, overshooting, never settling, settled, late).")
 

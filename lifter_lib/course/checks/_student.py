@@ -136,31 +136,47 @@ def show_case(case: dict) -> str:
     return ", ".join(f"{k} = {one(v)}" for k, v in case.items())
 
 
-def first_failure(fn, cases, reference, *, name, rel=1e-9, abs_=1e-12, slips=(), what="the result"):
-    """The message for the first case on which ``fn`` fails, or ``None`` when it passes them all."""
+def first_failure(fn, cases, reference, *, name, rel=1e-9, abs_=1e-12, slips=(), what="the result", convert=None):
+    """The message for the first case on which ``fn`` fails, or None; ``convert`` turns each output
+    (the reference's, the slips' and, when it can, the student's) into the numbers compared."""
+    conv = convert or (lambda v: v)
     for i, case in enumerate(cases, 1):
         args = tuple(case.values())
-        want = np.asarray(reference(*args), dtype=float)
+        want = np.asarray(conv(reference(*args)), dtype=float)
         where = f"case {i} of {len(cases)} ({show_case(case)})"
         try:
-            got = as_numbers(call(fn, *args, name=name), want.shape, name=name, what=what)
+            out = call(fn, *(a.copy() if isinstance(a, np.ndarray) else a for a in args), name=name)
         except StudentFailure as exc:
             return f"on {where}: {exc}."
+        if convert is not None and not (out is None or isinstance(out, (str, bytes, dict))):
+            with contextlib.suppress(TypeError, ValueError, IndexError):
+                out = convert(out)
+        try:
+            got = as_numbers(out, want.shape, name=name, what=what)
+        except StudentFailure as exc:
+            return f"on {where}: {exc}." + _likely(slips, args, out, rel, abs_, conv)
         if np.allclose(got, want, rtol=rel, atol=abs_):
             continue
-        hint = next((h for slip, h in slips if _matches(slip, args, got, rel, abs_)), "")
         tol = f"rel {rel:g}" + (f", abs {abs_:g}" if abs_ else "")
         return (f"on {where}: expected {what} {short(want)}, yours is {short(got)} (tolerance {tol})."
-                + (f" Likely: {hint}." if hint else ""))
+                + _likely(slips, args, got, rel, abs_, conv))
     return None
 
 
-def _matches(slip, args, got, rel, abs_) -> bool:
+def _likely(slips, args, got, rel, abs_, conv) -> str:
+    """`` Likely: <hint>.`` for the first slip that gives ``got`` on ``args``, else ``""``."""
     try:
-        alt = np.asarray(slip(*args), dtype=float)
-    except Exception:  # noqa: BLE001 - a slip may not be defined on every case
-        return False
-    return alt.shape == got.shape and bool(np.allclose(got, alt, rtol=max(rel, 1e-6), atol=abs_))
+        got = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        return ""
+    for slip, hint in slips:
+        try:
+            alt = np.asarray(conv(slip(*args)), dtype=float)
+        except Exception:  # noqa: BLE001 - a slip may not be defined on every case
+            continue
+        if alt.shape == got.shape and np.allclose(got, alt, rtol=max(rel, 1e-6), atol=abs_):
+            return f" Likely: {hint}."
+    return ""
 
 
 def record(exercise: str, what: str, ok: bool) -> None:
