@@ -19,13 +19,12 @@ from lifter_lib.control.controller1 import (
     choose_revolution,
 )
 from lifter_lib.course import checks
-from lifter_lib.course.checks._base import EXERCISES
-
-KEY = {fn.__name__: key for key, fn in EXERCISES.items()}  # "ex6_prediction" -> "6.2"
+from lifter_lib.course.checks import _ch05, _ch06
 
 
 def _check(name, *args):
-    return checks.check(KEY[name], *args)
+    """``checks.check`` of the check ``_chNN.<name>``, by its exercise number."""
+    return checks.check(getattr(_ch05 if name.startswith("ex5") else _ch06, name).exercise, *args)
 
 
 # ----- Chapter 6's five steps, as the chapter's solution writes them ------------------------------------------

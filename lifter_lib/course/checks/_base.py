@@ -102,6 +102,18 @@ def exercise(key: str, what: str | None, wrong=None, slips=None):
     return register
 
 
+def compared(key: str, name: str, cases, reference, *, right: str, slips=(), wrong=None, **options):
+    """Register the check of Exercise ``key``: the student's function ``name`` against ``reference`` on
+    ``cases`` (:func:`_student.first_failure`, with ``options``); ``right`` may say ``{n}``, the number of cases."""
+    def run(fn) -> CheckResult:
+        todo = cases() if callable(cases) else cases
+        with np.errstate(all="ignore"):
+            failure = _student.first_failure(fn, todo, reference, name=name, slips=slips, **options)
+        return verdict(failure, right.format(n=len(todo)))
+    run.__name__ = run.__qualname__ = f"check_{key}"
+    return exercise(key, name, slips=None if wrong else slips, wrong=wrong)(run)
+
+
 def check(exercise: str, *args, **kwargs) -> CheckResult:
     """Check your answer to an exercise: ``checks.check("6.2", my_prediction)``.
 

@@ -20,7 +20,7 @@ from ...errors import require, require_finite, require_positive
 from ...machine.linkage import Linkage
 from ...sim.stages import plate_at
 from . import _student
-from ._base import CheckResult, close_to, exercise, verdict
+from ._base import CheckResult, close_to, compared, exercise, verdict
 
 
 def _walk(fn, cases, reference, same, *, name, show, slips=(), exercise_hint="", probe=None):
@@ -77,15 +77,10 @@ _FLIGHT_CASES = ((0.0213, 1.874, 0.1937), (0.6, 0.0, 0.3641), (0.047, -0.83, 0.0
                  (0.029, 2.05, np.linspace(0.0, 0.42, 8)))
 
 
-@exercise("5.1", "my_flight", slips=_FLIGHT_SLIPS)
-def ex5_flight(fn) -> CheckResult:
-    """Section 5.2: the student's drag-free flight ``fn(h0, v0, t) -> (h, v)`` against
-    :func:`lifter_lib.ball.flight`, on floats and on arrays the chapter never used."""
-    cases = [dict(zip(("h0", "v0", "t"), c, strict=True)) for c in _FLIGHT_CASES]
-    failure = _student.first_failure(fn, cases, lambda h0, v0, t: np.asarray(flight(h0, v0, t)), name="my_flight",
-                                     slips=_FLIGHT_SLIPS, what="(h, v)")
-    return verdict(failure, f"your flight matches the drag-free flight on {len(cases)} cases you had not seen, "
-                   "floats and arrays.")
+# Section 5.2: the drag-free flight fn(h0, v0, t) -> (h, v), floats and arrays
+ex5_flight = compared("5.1", "my_flight", [dict(zip(("h0", "v0", "t"), c, strict=True)) for c in _FLIGHT_CASES],
+                      lambda h0, v0, t: np.asarray(flight(h0, v0, t)), slips=_FLIGHT_SLIPS, what="(h, v)",
+                      right="your flight matches the drag-free flight on {n} cases you had not seen, floats and arrays.")
 
 
 # ----- the impact (Eqs. 12-13) ----------------------------------------------------------------------
@@ -107,14 +102,10 @@ _IMPACT_CASES = ((0.412, -2.27, 0.63, 0.0), (0.09, -0.51, 0.8, 0.0), (0.37, -1.9
                  (0.28, -2.6, 0.5, 0.3), (-0.12, -1.1, 0.65, 1.0), (0.52, -3.1, 0.9, 0.0045))
 
 
-@exercise("5.2", "my_impact", slips=_IMPACT_SLIPS)
-def ex5_impact(fn) -> CheckResult:
-    """Section 5.3: the student's impact law ``fn(v_plate, v_ball, e, mass_ratio) -> V_ba``
-    (Eq. 12, Eq. 13 for ``mass_ratio = 0``) against :func:`lifter_lib.ball.impact`."""
-    cases = [dict(zip(("V_Lf", "V_bf", "e", "m/M"), c, strict=True)) for c in _IMPACT_CASES]
-    failure = _student.first_failure(fn, cases, impact, name="my_impact", slips=_IMPACT_SLIPS, what="V_ba [m/s]")
-    return verdict(failure, f"your impact law matches Eqs. 12-13 on {len(cases)} cases you had not seen, heavy and "
-                   "light plates.")
+# Section 5.3: the impact law fn(v_plate, v_ball, e, mass_ratio) -> V_ba (Eq. 12; Eq. 13 for mass_ratio = 0)
+ex5_impact = compared("5.2", "my_impact", [dict(zip(("V_Lf", "V_bf", "e", "m/M"), c, strict=True)) for c in _IMPACT_CASES],
+                      impact, slips=_IMPACT_SLIPS, what="V_ba [m/s]",
+                      right="your impact law matches Eqs. 12-13 on {n} cases you had not seen, heavy and light plates.")
 
 
 # ----- the hit finder -----------------------------------------------------------------------------

@@ -31,7 +31,7 @@ from ...sim.presets import preset
 from ...sim.simulator import simulate
 from ...stability.bounce_map import LoopSetup, loop_gains, loop_polynomials
 from . import _student
-from ._base import CheckResult, close_to, exercise, verdict
+from ._base import CheckResult, close_to, compared, exercise, verdict
 from ._ch05 import _walk
 
 
@@ -72,14 +72,11 @@ _INCOMING_CASES = (
 )
 
 
-@exercise("6.1", "my_incoming_speed", slips=_INCOMING_SLIPS)
-def ex6_incoming_speed(fn) -> CheckResult:
-    """Exercise 6.1: ``fn(t_prev, y_prev, t, Y, g=G) -> V_bf``, the ball's speed just before hit k from the
-    last two hit times and heights (a drag-free flight, no e), on cases the chapter never used."""
-    failure = _student.first_failure(fn, _INCOMING_CASES, _incoming, name="my_incoming_speed", slips=_INCOMING_SLIPS,
-                                     what="V_bf [m/s]")
-    return verdict(failure, f"your V_bf(k) is the flight's on {len(_INCOMING_CASES)} pairs of hits you had not seen "
-                   "(equal and unequal heights, the drop, another g).")
+# Exercise 6.1: fn(t_prev, y_prev, t, Y, g=G) -> V_bf, the speed before hit k from the last two hits
+ex6_incoming_speed = compared(
+    "6.1", "my_incoming_speed", _INCOMING_CASES, _incoming, slips=_INCOMING_SLIPS, what="V_bf [m/s]",
+    right="your V_bf(k) is the flight's on {n} pairs of hits you had not seen (equal and unequal heights, the "
+          "drop, another g).")
 
 
 # ----- step 2: the rebound and the next hit (Eqs. 12-13, 19) -----------------------------------------------
@@ -120,14 +117,11 @@ _PREDICTION_CASES = (
 )
 
 
-@exercise("6.2", "my_prediction", slips=_PREDICTION_SLIPS)
-def ex6_prediction(fn) -> CheckResult:
-    """Exercise 6.2: ``fn(V_bf, V_plate, Y, Ypref, e, mass_ratio=0.0, g=G) -> (V_ba, T_ref, V_bf_next)``: the
-    rebound by Eq. 12 (Eq. 13 for m/M = 0), the next hit's time by Eq. 19 and the speed it arrives at."""
-    failure = _student.first_failure(fn, _PREDICTION_CASES, _prediction, name="my_prediction",
-                                     slips=_PREDICTION_SLIPS, what="(V_ba, T_ref, V_bf_next)")
-    return verdict(failure, f"your rebound, next hit time and arrival speed match Eqs. 12-13 and 19 on "
-                   f"{len(_PREDICTION_CASES)} hits you had not seen (light plates among them).")
+# Exercise 6.2: fn(V_bf, V_plate, Y, Ypref, e, mass_ratio=0.0, g=G) -> (V_ba, T_ref, V_bf_next), Eqs. 12-13, 19
+ex6_prediction = compared(
+    "6.2", "my_prediction", _PREDICTION_CASES, _prediction, slips=_PREDICTION_SLIPS, what="(V_ba, T_ref, V_bf_next)",
+    right="your rebound, next hit time and arrival speed match Eqs. 12-13 and 19 on {n} hits you had not seen "
+          "(light plates among them).")
 
 
 # ----- step 3: the feedforward plate speed (Eqs. 14-15, the first part of Eq. 20) and T_des (Eq. 16) -----
@@ -156,14 +150,11 @@ _FEEDFORWARD_CASES = (
 )
 
 
-@exercise("6.3", "my_feedforward", slips=_FEEDFORWARD_SLIPS)
-def ex6_feedforward(fn) -> CheckResult:
-    """Exercise 6.3: ``fn(Hr, Ypref, V_bf_next, e, g=G) -> (V_ff, T_des)``: the plate speed that sends the
-    ball up to Hr (Eqs. 14-15, the feedforward of Eq. 20, V_bf < 0) and the interval of that bounce (Eq. 16)."""
-    failure = _student.first_failure(fn, _FEEDFORWARD_CASES, _feedforward, name="my_feedforward",
-                                     slips=_FEEDFORWARD_SLIPS, what="(V_ff, T_des)")
-    return verdict(failure, f"your feedforward plate speed and T_des match Eqs. 15-16 on {len(_FEEDFORWARD_CASES)} "
-                   "cases you had not seen (Hr from 0.22 to 0.8 m).")
+# Exercise 6.3: fn(Hr, Ypref, V_bf_next, e, g=G) -> (V_ff, T_des), Eqs. 14-16 (the feedforward of Eq. 20)
+ex6_feedforward = compared(
+    "6.3", "my_feedforward", _FEEDFORWARD_CASES, _feedforward, slips=_FEEDFORWARD_SLIPS, what="(V_ff, T_des)",
+    right="your feedforward plate speed and T_des match Eqs. 15-16 on {n} cases you had not seen (Hr from 0.22 "
+          "to 0.8 m).")
 
 
 # ----- step 4: the time loop (Eqs. 17 and 20) ----------------------------------------------------------------
@@ -191,13 +182,10 @@ _TIME_CASES = (
 )
 
 
-@exercise("6.4", "my_time_feedback", slips=_TIME_SLIPS)
-def ex6_time_feedback(fn) -> CheckResult:
-    """Exercise 6.4: ``fn(T, T_des, sum_eT, Kp, Ki) -> (dVm, e_T, new_sum_eT)``: the PI time loop of
-    Eqs. 17 and 20 (crank units: ``dVm`` is added to the crank-speed target)."""
-    failure = _student.first_failure(fn, _TIME_CASES, _time_feedback, name="my_time_feedback", slips=_TIME_SLIPS,
-                                     what="(dVm, e_T, new_sum_eT)")
-    return verdict(failure, f"your time loop matches Eqs. 17 and 20 on {len(_TIME_CASES)} hits you had not seen.")
+# Exercise 6.4: fn(T, T_des, sum_eT, Kp, Ki) -> (dVm, e_T, new_sum_eT), the PI time loop of Eqs. 17 and 20
+ex6_time_feedback = compared(
+    "6.4", "my_time_feedback", _TIME_CASES, _time_feedback, slips=_TIME_SLIPS, what="(dVm, e_T, new_sum_eT)",
+    right="your time loop matches Eqs. 17 and 20 on {n} hits you had not seen.")
 
 
 # ----- step 5: the height loop with its limits (Eqs. 18 and 21) ------------------------------------------------
@@ -233,15 +221,11 @@ def _height_cases():
     )
 
 
-@exercise("6.5", "my_height_feedback", slips=_HEIGHT_SLIPS)
-def ex6_height_feedback(fn) -> CheckResult:
-    """Exercise 6.5: ``fn(Y, sum_ey, Ypref, Kpy, Kiy, theta_refs) -> (theta_ref, e_y, new_sum_ey)``: the PI
-    height loop of Eqs. 18 and 21 in crank units, kept inside the usable stroke."""
-    cases = _height_cases()
-    failure = _student.first_failure(fn, cases, _height_feedback, name="my_height_feedback", slips=_HEIGHT_SLIPS,
-                                     what="(theta_ref, e_y, new_sum_ey)")
-    return verdict(failure, f"your height loop matches Eqs. 18 and 21 on {len(cases)} hits you had not seen, two "
-                   "of them at the limits.")
+# Exercise 6.5: fn(Y, sum_ey, Ypref, Kpy, Kiy, theta_refs) -> (theta_ref, e_y, new_sum_ey), Eqs. 18 and 21
+ex6_height_feedback = compared(
+    "6.5", "my_height_feedback", _height_cases, _height_feedback, slips=_HEIGHT_SLIPS,
+    what="(theta_ref, e_y, new_sum_ey)",
+    right="your height loop matches Eqs. 18 and 21 on {n} hits you had not seen, two of them at the limits.")
 
 
 # ----- the hits the check replays: recorded from runs the chapter does not show ------------------------
@@ -287,43 +271,23 @@ def _fast_plate_case():
 
 
 # ----- the slips, each a wrong Controller 1 built from the library's --------------------------------------
-def _feedforward_magnitude(state, meas, params):
-    """Eq. 15 with the magnitude |V_bf| where the (negative) V_bf belongs: (v + e|V_bf|)/(1 + e)."""
+def _with_feedforward(state, meas, params, shift):
+    """The library's targets with the plate's feedforward speed changed by ``shift(tg)`` [m/s]."""
     tg, new = next_targets(state, meas, params)
     lk = params.linkage
     th_ref = float(rising_angle(tg.Y_ref + lk.y_min, *lk.dims))
     dY = float(lk.dheight(th_ref))
-    Vm = tg.Vm_ref - 2.0 * params.e * tg.V_bf_next / (1.0 + params.e) / dY
+    Vm = tg.Vm_ref + shift(tg) / dY
     M = choose_revolution(th_ref, meas.theta, meas.omega, Vm, tg.T_ref)
     return replace(tg, V_ref=Vm * dY, Vm_ref=Vm, M_ref=M), new
 
 
 def _incoming_sign(state, meas, params):
-    """V_bf(k) with the wrong sign (the same as + e V_bf in Eq. 13): a previous hit is made up so
-    that the interval estimate gives -V_bf."""
+    """V_bf(k) with the wrong sign: a previous hit is made up so that the interval estimate gives -V_bf."""
     T = meas.t - state.t_last
     v_in = (meas.Y - state.y_last + 0.5 * params.g * T * T) / T - params.g * T
     y_fake = meas.Y + 0.5 * params.g * T * T - T * (params.g * T - v_in)
     return next_targets(replace(state, y_last=y_fake), meas, params)
-
-
-def _swapped_masses(state, meas, params):
-    """Eq. 12 with m and M exchanged ("M << m" read literally): the mass ratio M/m instead of m/M."""
-    r = params.mass_ratio
-    return next_targets(state, meas, replace(params, mass_ratio=1.0 / r if r > 0 else 1e12))
-
-
-def _no_memory(state, meas, params):
-    """The integrators without their delay: the sums are not carried from one hit to the next."""
-    return next_targets(replace(state, sum_eT=0.0, sum_ey=0.0), meas, params)
-
-
-def _feedback_at_first_hit(state, meas, params):
-    """The loops act on the first hit too, whose 'interval' is the fall from the release."""
-    if state.k > 0:
-        return next_targets(state, meas, params)
-    tg, new = next_targets(replace(state, k=1), meas, params)
-    return tg, replace(new, k=1)
 
 
 def _sum_without_current(state, meas, params):
@@ -336,63 +300,57 @@ def _sum_without_current(state, meas, params):
     return tg, replace(new, sum_eT=state.sum_eT + e_T, sum_ey=state.sum_ey + e_y)
 
 
-def _plate_units(state, meas, params):
-    """The corrections added to the plate's speed and height instead of the crank's."""
-    return next_targets(state, meas, replace(params, gain_units="plate"))
-
-
-def _old_state(state, meas, params):
-    """The targets, but the state handed back unchanged."""
-    return next_targets(state, meas, params)[0], state
-
-
 def _frozen_integrals(state, meas, params):
     """The sums never updated: the corrections use the old sums, and the new state holds them again."""
     tg, new = _sum_without_current(state, meas, params)
     return tg, replace(new, sum_eT=state.sum_eT, sum_ey=state.sum_ey) if state.k >= 1 else new
 
 
-def _t_des_at_yref(state, meas, params):
-    """Eq. 16 as printed, at Y_ref (the height loop's target) instead of Y_pref."""
-    return next_targets(state, meas, replace(params, t_des_height="Yref"))
+def _feedback_at_first_hit(state, meas, params):
+    """The loops act on the first hit too, whose 'interval' is the fall from the release."""
+    if state.k > 0:
+        return next_targets(state, meas, params)
+    tg, new = next_targets(replace(state, k=1), meas, params)
+    return tg, replace(new, k=1)
 
 
-def _brace_misprint(state, meas, params):
-    """Eq. 20 as printed: e V_bf(k+1) under the square root."""
-    tg, new = next_targets(state, meas, params)
-    lk, e, g = params.linkage, params.e, params.g
-    th_ref = float(rising_angle(tg.Y_ref + lk.y_min, *lk.dims))
-    dY = float(lk.dheight(th_ref))
-    inside = 2 * g * (meas.Hr - params.Ypref) + e * tg.V_bf_next
-    V_ff = feedforward_speed(meas.Hr, params.Ypref, tg.V_bf_next, e, g)
-    Vm = tg.Vm_ref + (math.sqrt(inside) / (1 + e) - V_ff) / dY
-    M = choose_revolution(th_ref, meas.theta, meas.omega, Vm, tg.T_ref)
-    return replace(tg, V_ref=Vm * dY, Vm_ref=Vm, M_ref=M), new
+def _changed(**options):
+    """Controller 1 with its parameters changed."""
+    return lambda state, meas, p: next_targets(state, meas, replace(p, **{k: f(p) for k, f in options.items()}))
 
 
 _C1_SLIPS = (
-    (_old_state, "the new state: return Controller1State(state.k + 1, meas.t, meas.Y, sum_eT, sum_ey), not the "
-                 "state you were given (the next hit must measure its interval from this one)"),
-    (_brace_misprint, "Eq. 20 as printed puts e V_bf(k+1) under the root (the brace is misplaced): use "
-                      "my_feedforward's {sqrt(2 g (Hr - Y_pref)) + e V_bf(k+1)}/(1 + e)"),
-    (_feedforward_magnitude, "the V_bf sign: in Eqs. 15 and 20 V_bf(k+1) is the predicted incoming speed, which "
-                             "is negative, so the plate needs (v - e|V_bf|)/(1 + e); you add e|V_bf|"),
+    (lambda state, meas, p: (next_targets(state, meas, p)[0], state),
+     "the new state: return Controller1State(state.k + 1, meas.t, meas.Y, sum_eT, sum_ey), not the "
+     "state you were given (the next hit must measure its interval from this one)"),
+    (lambda state, meas, p: _with_feedforward(state, meas, p, lambda tg: (
+        math.sqrt(2 * p.g * (meas.Hr - p.Ypref) + p.e * tg.V_bf_next) / (1 + p.e)
+        - feedforward_speed(meas.Hr, p.Ypref, tg.V_bf_next, p.e, p.g))),
+     "Eq. 20 as printed puts e V_bf(k+1) under the root (the brace is misplaced): use "
+     "my_feedforward's {sqrt(2 g (Hr - Y_pref)) + e V_bf(k+1)}/(1 + e)"),
+    (lambda state, meas, p: _with_feedforward(state, meas, p, lambda tg: -2.0 * p.e * tg.V_bf_next / (1.0 + p.e)),
+     "the V_bf sign: in Eqs. 15 and 20 V_bf(k+1) is the predicted incoming speed, which "
+     "is negative, so the plate needs (v - e|V_bf|)/(1 + e); you add e|V_bf|"),
     (_incoming_sign, "the V_bf sign: V_bf(k) = v_out - g T(k) is negative (the ball falls onto the plate); with "
                      "the wrong sign Eq. 13 adds e|V_bf| where it must subtract it"),
-    (_swapped_masses, "the impact: this is Eq. 12 with m and M exchanged (the paper's \"M << m\"); use "
-                      "((1 + e) V_Lf + (m/M - e) V_bf)/(1 + m/M) with m/M = params.mass_ratio"),
+    (_changed(mass_ratio=lambda p: 1.0 / p.mass_ratio if p.mass_ratio > 0 else 1e12),
+     "the impact: this is Eq. 12 with m and M exchanged (the paper's \"M << m\"); use "
+     "((1 + e) V_Lf + (m/M - e) V_bf)/(1 + m/M) with m/M = params.mass_ratio"),
     (_frozen_integrals, "the integrals never update: the new state must carry state.sum_eT + e_T and "
                         "state.sum_ey + e_y, and the corrections use these new sums"),
-    (_no_memory, "the PI loops have lost their memory: the sums of e_T and e_y must be carried from hit to hit "
-                 "in the new state (state.sum_eT + e_T), not restarted from this hit's error"),
+    (lambda state, meas, p: next_targets(replace(state, sum_eT=0.0, sum_ey=0.0), meas, p),
+     "the PI loops have lost their memory: the sums of e_T and e_y must be carried from hit to hit "
+     "in the new state (state.sum_eT + e_T), not restarted from this hit's error"),
     (_sum_without_current, "the sums leave out this hit's error; the course's Eqs. 17-18 sum over j <= k, so add "
                            "e_T(k) and e_y(k) before using the sums"),
-    (_t_des_at_yref, "Eq. 16 prints Y_ref, but the course (like Eqs. 11, 14 and 15) uses Y_pref, so that T_des stays "
-                     "put while the height loop moves Y_ref (docs/paper-notes.md, item 7): pass params.Ypref"),
+    (_changed(t_des_height=lambda p: "Yref"),
+     "Eq. 16 prints Y_ref, but the course (like Eqs. 11, 14 and 15) uses Y_pref, so that T_des stays "
+     "put while the height loop moves Y_ref (docs/paper-notes.md, item 7): pass params.Ypref"),
     (_feedback_at_first_hit, "no feedback on the first hit (state.k == 0): its 'interval' is the fall from the "
                              "release, not a bounce, so e_T = e_y = 0 and the sums stay 0"),
-    (_plate_units, "the gains' units: add Kp e_T + Ki sum e_T to the crank-speed target [rad/s] and "
-                   "Kpy e_y + Kiy sum e_y to the crank-angle target [rad], not to the plate's speed and height"),
+    (_changed(gain_units=lambda p: "plate"),
+     "the gains' units: add Kp e_T + Ki sum e_T to the crank-speed target [rad/s] and "
+     "Kpy e_y + Kiy sum e_y to the crank-angle target [rad], not to the plate's speed and height"),
 )
 
 #: (field, where it comes from): checked in this order, so the first difference points at its step

@@ -14,7 +14,7 @@ from ...machine.linkage import Linkage
 from ...stability.bounce_map import LoopSetup, analyse_loop, bounce_map, orbit_guess
 from ...stability.open_loop import crank_period1, crank_window
 from . import _student
-from ._base import CheckResult, close_to, exercise, tolerance, verdict
+from ._base import CheckResult, close_to, compared, exercise, tolerance, verdict
 
 # Cases the chapter never uses: (crank speed [rad/s], restitution, linkage). They include a speed
 # with no orbit (below the window), orbits on other linkages and restitutions, two orbits close
@@ -71,17 +71,14 @@ def _sorted_angles(out):
     return np.sort(np.atleast_1d(np.asarray(out, dtype=float)).ravel())
 
 
-@exercise("7.1", "period1_hits", wrong=lambda fn: [(slip,) for slip, _ in _SLIPS] + [
-    (lambda w, e, lk: np.array([]),), (lambda w, e, lk: np.r_[_hits(w, e, lk), _hits(w, e, lk) + 2 * np.pi],)])
-def ex7_period1_hits(fn) -> CheckResult:
-    """Exercise 7.1: the student's ``fn(omega, e, linkage)`` -> crank angles [rad] of the period-1
-    hits on the rising branch (one hit per revolution), in any order."""
-    cases = [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS]
-    failure = _student.first_failure(fn, cases, _hits, name="period1_hits", rel=0.0, abs_=1e-6, slips=_SLIPS,
-                                     what="the hit angles [rad] (one per period-1 hit, on the rising branch)",
-                                     convert=_sorted_angles)
-    return verdict(failure, f"the period-1 hits match the library in {len(cases)} cases you had not seen "
-                   "(other speeds, restitutions and linkages, one with no orbit).")
+# Exercise 7.1: fn(omega, e, linkage) -> the crank angles [rad] of the period-1 hits, in any order
+ex7_period1_hits = compared(
+    "7.1", "period1_hits", [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS], _hits, slips=_SLIPS,
+    wrong=lambda fn: [(slip,) for slip, _ in _SLIPS] + [
+        (lambda w, e, lk: np.array([]),), (lambda w, e, lk: np.r_[_hits(w, e, lk), _hits(w, e, lk) + 2 * np.pi],)],
+    rel=0.0, abs_=1e-6, what="the hit angles [rad] (one per period-1 hit, on the rising branch)", convert=_sorted_angles,
+    right="the period-1 hits match the library in {n} cases you had not seen (other speeds, restitutions and "
+          "linkages, one with no orbit).")
 
 
 def _close(answer, expected, *, rel=0.0, abs_=0.0, what, hint):
@@ -310,15 +307,12 @@ _JACOBIAN_SLIPS = (
 )
 
 
-@exercise("7.4", "jacobian", wrong=lambda fn: [(lambda f, x, h=1e-6, s=slip: s(f, x),) for slip, _ in _JACOBIAN_SLIPS])
-def ex7_jacobian(fn) -> CheckResult:
-    """Exercise 7.4: the student's ``fn(f, x, h=1e-6)`` -> the Jacobian ``J[i, j] = d f_i / d x_j`` by
-    finite differences."""
-    cases = _jacobian_cases()
-    failure = _student.first_failure(fn, cases, _jacobian_reference, name="jacobian", rel=1e-4, abs_=1e-6,
-                                     what="the Jacobian", slips=_JACOBIAN_SLIPS)
-    return verdict(failure, "your Jacobian matches on a linear map, a nonlinear one and the bounce map of a setup "
-                   "you had not seen (against the library's analysis of it).")
+# Exercise 7.4: fn(f, x, h=1e-6) -> the Jacobian J[i, j] = d f_i / d x_j by finite differences
+ex7_jacobian = compared(
+    "7.4", "jacobian", _jacobian_cases, _jacobian_reference, slips=_JACOBIAN_SLIPS, rel=1e-4, abs_=1e-6,
+    wrong=lambda fn: [(lambda f, x, h=1e-6, s=slip: s(f, x),) for slip, _ in _JACOBIAN_SLIPS], what="the Jacobian",
+    right="your Jacobian matches on a linear map, a nonlinear one and the bounce map of a setup you had not seen "
+          "(against the library's analysis of it).")
 
 
 def _as_pairs(lam):
@@ -337,16 +331,12 @@ _EIG_SLIPS = (
 )
 
 
-@exercise("7.5", "loop_eigenvalues", slips=_EIG_SLIPS)
-def ex7_loop_eigenvalues(fn) -> CheckResult:
-    """Exercise 7.5: the student's ``fn(setup)`` -> the eigenvalues of the bounce map (ideal
-    Controller 2) at its fixed point, from the student's own Jacobian."""
-    cases = [{"setup": s} for s in _UNSEEN_LOOPS]
-    failure = _student.first_failure(fn, cases, lambda s: _loop(_UNSEEN_LOOPS.index(s)).eigenvalues,
-                                     name="loop_eigenvalues", rel=0.0, abs_=1e-4, slips=_EIG_SLIPS,
-                                     what="the eigenvalues (rows: real, imaginary part)", convert=_as_pairs)
-    return verdict(failure, f"your eigenvalues match the library's analysis of the bounce map on {len(cases)} "
-                   "setups you had not seen (other Hr, real e and gains).")
+# Exercise 7.5: fn(setup) -> the eigenvalues of the bounce map (ideal Controller 2) at its fixed point
+ex7_loop_eigenvalues = compared(
+    "7.5", "loop_eigenvalues", [{"setup": s} for s in _UNSEEN_LOOPS], lambda s: _loop(_UNSEEN_LOOPS.index(s)).eigenvalues,
+    slips=_EIG_SLIPS, rel=0.0, abs_=1e-4, what="the eigenvalues (rows: real, imaginary part)", convert=_as_pairs,
+    right="your eigenvalues match the library's analysis of the bounce map on {n} setups you had not seen (other "
+          "Hr, real e and gains).")
 
 
 def _time_poly(gT, Kp, Ki):

@@ -11,8 +11,7 @@ import numpy as np
 from ...errors import require_positive
 from ...robustness import preset_with_gains, reach_bounces
 from ...sim.simulator import simulate
-from . import _student
-from ._base import CheckResult, close_to, exercise, verdict
+from ._base import CheckResult, close_to, compared, exercise, verdict
 
 
 # ----- Exercise 8.1: bounces until the apex settles -------------------------------------------
@@ -70,17 +69,14 @@ def _flag(v):
     return np.where(np.isnan(v), -1.0, v) if v.shape == () else v
 
 
-@exercise("8.1", "settle_bounces", slips=_SETTLE_SLIPS)
-def ex8_settle_bounces(fn) -> CheckResult:
-    """Exercise 8.1: the student's ``fn(apex, Hr, tol)`` -> the number of bounces before every later
-    apex stays within ``tol`` of ``Hr``; 0 if all do, NaN if the sequence has not settled (one of
-    its last three apexes is outside the band)."""
-    cases = [{"apex": a, "Hr": h, "tol": t} for a, h, t in _unseen_sequences()]
-    failure = _student.first_failure(fn, cases, _library_settle, name="settle_bounces", rel=0.0, abs_=1e-9,
-                                     what="the bounces to settle (-1 stands for nan: not settled)",
-                                     slips=_SETTLE_SLIPS, convert=_flag)
-    return verdict(failure, f"your settle_bounces matches the library on {len(cases)} apex sequences you had not "
-                   "seen (decaying, overshooting, never settling, settled, late).")
+# Exercise 8.1: fn(apex, Hr, tol) -> the bounces before every later apex stays within tol of Hr (0: all do;
+# NaN: not settled, one of the last three apexes is outside the band)
+ex8_settle_bounces = compared(
+    "8.1", "settle_bounces", lambda: [{"apex": a, "Hr": h, "tol": t} for a, h, t in _unseen_sequences()],
+    _library_settle, slips=_SETTLE_SLIPS, rel=0.0, abs_=1e-9, convert=_flag,
+    what="the bounces to settle (-1 stands for nan: not settled)",
+    right="your settle_bounces matches the library on {n} apex sequences you had not seen (decaying, overshooting, "
+          "never settling, settled, late).")
 
 
 # ----- Exercise 8.2: a success map of your settle measure, and the tolerated error in e ------------

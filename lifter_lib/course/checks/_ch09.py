@@ -19,8 +19,7 @@ from ...control.controller1 import Controller1State, Measurement, next_targets
 from ...machine.linkage import Linkage, plate_state
 from ...machine.motor import propagate_crank
 from ...sim.stages import plate_at
-from . import _student
-from ._base import CheckResult, exercise, verdict
+from ._base import CheckResult, compared, exercise
 
 _LK = Linkage()
 _RNG = np.random.default_rng(20050709)
@@ -62,14 +61,10 @@ _PLATE_SLIPS = (
 )
 
 
-@exercise("9.1", "my_plate", slips=_PLATE_SLIPS)
-def ex9_plate(fn) -> CheckResult:
-    """Exercise 9.1: ``fn(theta, omega) -> (Y, V)``, the plate's displacement above the stroke's
-    lowest point [m] and its speed [m/s] (Eq. 1 and its derivative, the paper's linkage)."""
-    failure = _student.first_failure(fn, _PLATE_CASES, _plate, name="my_plate", rel=1e-10, abs_=1e-12,
-                                     slips=_PLATE_SLIPS, what="(Y, V)")
-    return verdict(failure, f"Y and V match the linkage's on {len(_PLATE_CASES)} crank states you had not seen "
-                   "(to 1e-10): your Eq. 1 now moves the plate.")
+# Exercise 9.1: fn(theta, omega) -> (Y, V), the plate above the stroke's lowest point and its speed (Eq. 1)
+ex9_plate = compared("9.1", "my_plate", _PLATE_CASES, _plate, slips=_PLATE_SLIPS, rel=1e-10, abs_=1e-12, what="(Y, V)",
+                     right="Y and V match the linkage's on {n} crank states you had not seen (to 1e-10): your Eq. 1 "
+                           "now moves the plate.")
 
 
 # ----- the whole run --------------------------------------------------------------------------
