@@ -36,15 +36,10 @@ def test_plate_height_check_accepts_eq1():
     assert res and "other linkages" in res.message
 
 
-@pytest.mark.parametrize("slip, words", [
-    (_ch01._slip_sign, "sign under the arccos"),
-    (_ch01._slip_degrees, "degrees and radians"),
-    (_ch01._slip_branch, "wrong branch"),
-    (_ch01._slip_swapped, "swapped"),
-    (_ch01._slip_displacement, "displacement"),
-])
-def test_plate_height_check_names_each_slip(slip, words):
-    res = checks.check("1.1", slip)
+@pytest.mark.parametrize("i, words", [(0, "sign under the arccos"), (1, "degrees and radians"), (2, "wrong branch"),
+                                      (3, "swapped"), (4, "displacement")])
+def test_plate_height_check_names_each_slip(i, words):
+    res = checks.check("1.1", _ch01._SLIPS[i][0])
     assert not res and words in res.message
 
 

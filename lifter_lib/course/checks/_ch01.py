@@ -17,55 +17,23 @@ _UNSEEN_LINKAGES = ((0.08, 0.02, 0.15), (0.12, 0.03, 0.26), (0.05, 0.012, 0.09),
 _UNSEEN_THETAS = np.random.default_rng(20050701).uniform(-2 * np.pi, 4 * np.pi, 41)
 
 
-# ----- the slips a student is likely to make in Eq. 1, as functions ----------------------------------
-def _slip_sign(theta, L, L1, L2):
-    """alpha + beta cos(theta) under the arccos (the sign of the loop closure lost)."""
-    return L1 * np.sin(theta) + L2 * np.sin(np.arccos(L / L2 + (L1 / L2) * np.cos(theta)))
-
-
-def _slip_degrees(theta, L, L1, L2):
-    """The angle converted from degrees although it already is in radians."""
-    return plate_height(np.radians(theta), L, L1, L2)
-
-
-def _slip_branch(theta, L, L1, L2):
-    """The lower root of the loop closure (P below the crank pin)."""
-    return L1 * np.sin(theta) - L2 * np.sin(np.arccos(L / L2 - (L1 / L2) * np.cos(theta)))
-
-
-def _slip_swapped(theta, L, L1, L2):
-    """alpha and beta swapped (L1/L2 - (L/L2) cos theta)."""
-    return L1 * np.sin(theta) + L2 * np.sin(np.arccos(np.clip(L1 / L2 - (L / L2) * np.cos(theta), -1, 1)))
-
-
-def _slip_displacement(theta, L, L1, L2):
-    """The displacement from the lowest point instead of the height above the shaft."""
-    return plate_height(theta, L, L1, L2) - Linkage(L=L, L1=L1, L2=L2).y_min
-
-
+# ----- the slips a student is likely to make in Eq. 1, as functions of (theta, L, L1, L2) -----------------
 _SLIPS = (
-    (_slip_sign, "the sign under the arccos: loop closure gives alpha - beta cos(theta), not alpha + beta cos(theta)"),
-    (_slip_degrees, "degrees and radians mixed: theta already is in radians, so do not convert it (np.sin takes radians)"),
-    (_slip_branch, "the wrong branch: that is the lower root (P below the crank pin); Eq. 1 adds L2 sin(arccos(...))"),
-    (_slip_swapped, "alpha and beta swapped: alpha = L/L2 stands alone, beta = L1/L2 multiplies cos(theta)"),
-    (_slip_displacement, "that is the displacement from the lowest point; Eq. 1 is the height above the motor shaft"),
-)
-
-
-def _slip_cos_sin(theta, L, L1, L2):
-    """cos and sin swapped (the crank pin at (L1 sin, L1 cos))."""
-    return L1 * np.cos(theta) + L2 * np.sin(np.arccos(L / L2 - (L1 / L2) * np.sin(theta)))
-
-
-def _slip_cos_outside(theta, L, L1, L2):
-    """cos(arccos(...)) instead of sin(arccos(...)) for the rod's vertical part."""
-    return L1 * np.sin(theta) + L2 * np.cos(np.arccos(L / L2 - (L1 / L2) * np.cos(theta)))
-
-
-_SLIPS = _SLIPS + (
-    (_slip_cos_sin, "cos and sin swapped: the crank pin is at (L1 cos(theta), L1 sin(theta)), so Eq. 1 starts "
-                    "with L1 sin(theta) and has beta cos(theta) under the arccos"),
-    (_slip_cos_outside, "cos where Eq. 1 has sin: the rod's vertical part is L2 sin(arccos(alpha - beta cos(theta)))"),
+    (lambda th, L, L1, L2: L1 * np.sin(th) + L2 * np.sin(np.arccos(L / L2 + (L1 / L2) * np.cos(th))),
+     "the sign under the arccos: loop closure gives alpha - beta cos(theta), not alpha + beta cos(theta)"),
+    (lambda th, L, L1, L2: plate_height(np.radians(th), L, L1, L2),
+     "degrees and radians mixed: theta already is in radians, so do not convert it (np.sin takes radians)"),
+    (lambda th, L, L1, L2: L1 * np.sin(th) - L2 * np.sin(np.arccos(L / L2 - (L1 / L2) * np.cos(th))),
+     "the wrong branch: that is the lower root (P below the crank pin); Eq. 1 adds L2 sin(arccos(...))"),
+    (lambda th, L, L1, L2: L1 * np.sin(th) + L2 * np.sin(np.arccos(np.clip(L1 / L2 - (L / L2) * np.cos(th), -1, 1))),
+     "alpha and beta swapped: alpha = L/L2 stands alone, beta = L1/L2 multiplies cos(theta)"),
+    (lambda th, L, L1, L2: plate_height(th, L, L1, L2) - Linkage(L=L, L1=L1, L2=L2).y_min,
+     "that is the displacement from the lowest point; Eq. 1 is the height above the motor shaft"),
+    (lambda th, L, L1, L2: L1 * np.cos(th) + L2 * np.sin(np.arccos(L / L2 - (L1 / L2) * np.sin(th))),
+     "cos and sin swapped: the crank pin is at (L1 cos(theta), L1 sin(theta)), so Eq. 1 starts "
+     "with L1 sin(theta) and has beta cos(theta) under the arccos"),
+    (lambda th, L, L1, L2: L1 * np.sin(th) + L2 * np.cos(np.arccos(L / L2 - (L1 / L2) * np.cos(th))),
+     "cos where Eq. 1 has sin: the rod's vertical part is L2 sin(arccos(alpha - beta cos(theta)))"),
 )
 
 

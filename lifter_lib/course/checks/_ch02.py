@@ -1,9 +1,7 @@
 """Exercise checks of Chapter 2 (Section 3.1, Eqs. 2-8): the minimum-energy plan.
 
-The chapter's student writes ``plan(x0, xf, T, a=1.0)``: the minimum-energy plan (Eqs. 6-8) from
-``x0 = (y0, v0)`` to ``xf = (yT, vT)`` in ``T`` seconds for the model ``a / s^2`` (Eq. 2). It
-returns a function of the time since the plan's start, ``at(t) -> (u, y, v)``: the input [V],
-angle [rad] and speed [rad/s], for a float or an array of times. :func:`ex2_plan` checks it.
+Exercise 2.0's ``plan(x0, xf, T, a=1.0)`` (Eqs. 6-8, model ``a / s^2``) returns ``at(t) -> (u, y, v)``,
+the input, angle and speed at the time since the plan's start (a float or an array of times).
 """
 
 from __future__ import annotations

@@ -1,19 +1,9 @@
 """Exercise checks of Chapter 3 (paper §3.2-3.3, Eq. 9): the receding horizon.
 
-The chapter's student writes Controller 2 as a per-sample controller, a generator::
-
-    rh_controller(t0, x0, yT, vT, t_final, *, N=4, a_model=1.0, ts=0.005, scheme="shrinking",
-                  dh=None, hold="mid")
-
-It yields the input held over the sample that starts now (first at ``t0``, from the state ``x0``)
-and receives the next measured state, ``x = yield u``; once ``t0 + k ts >= t_final`` it stops
-with ``return replans``, the instants at which it planned. ``scheme`` is ``"classical"`` (plan
-once), ``"constant"`` (every ``dh`` a plan over the constant horizon ``t_final - t0``, Fig. 5a) or
-``"shrinking"`` (``N`` updates ``t0 + i (t_final - t0)/N``, each over the remaining horizon,
-Fig. 5b). A plan is made at the first sample at or after each update instant (1e-9 s), from the
-state measured there, with the model ``a_model / s^2``; the plan is held over each sample as
-``hold`` says. This is the protocol ``simulate(controller2=...)`` accepts. :func:`ex3_controller`
-compares it with the library's Controller 2 (:class:`lifter_lib.control.rhc.Controller2`).
+Exercise 3.0's Controller 2 is a generator ``rh_controller(t0, x0, yT, vT, t_final, *, N=4,
+a_model=1.0, ts=0.005, scheme="shrinking", dh=None, hold="mid")``: ``x = yield u`` once per sample
+from ``t0``, then ``return replans`` once ``t >= t_final`` (the protocol ``simulate(controller2=...)``
+accepts); the check compares it with the library's :class:`~lifter_lib.control.rhc.Controller2`.
 """
 
 from __future__ import annotations

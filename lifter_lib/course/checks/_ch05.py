@@ -1,11 +1,7 @@
 """Exercise checks of Chapter 5 (Sections 2.2 and 4, Eqs. 11-16): ball and plate.
 
-Three checks take a function the student wrote (the flight, the impact law, the hit finder),
-call it on cases the chapter never used and compare it with the library; when it differs they
-try the usual slips (each a small function built from the library, listed next to its hint) and
-name the one that matches. The slips are also the checks' wrong answers for
-``tests/test_exercises.py``.
-"""
+The function checks name the usual slip that matches (each slip a small function built from the
+library, next to its hint; the slips are also the checks' wrong answers)."""
 
 from __future__ import annotations
 

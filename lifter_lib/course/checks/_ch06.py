@@ -1,12 +1,7 @@
 """Exercise checks of Chapter 6 (paper §4-5, Eqs. 10-21): Controller 1 step by step, and lifting.
 
-Five checks take one step of Controller 1 each (the incoming speed, the prediction, the
-feedforward, the time loop, the height loop), one takes the student's whole Controller 1, and one
-the time loop's characteristic polynomial. Each calls the student's function once per hidden case,
-stops at the first failure and names the usual slip (each a small function next to its hint; the
-slips are also the checks' wrong answers for ``tests/test_exercises.py``). The references are the
-library's, imported here and nowhere in the chapter before its checks.
-"""
+The five steps of Controller 1, the whole Controller 1 and the time loop's polynomial: each check
+runs the student's function on hidden cases, stops at the first failure and names the usual slip."""
 
 from __future__ import annotations
 

@@ -1,9 +1,5 @@
-"""Exercise check and whole-run check of Chapter 9 (the capstone): your lifter.
-
-``ex9_plate`` checks the plate's motion the student builds from their Eq. 1 (Chapter 1);
-``lifter_run`` compares the student's whole run with the library's and, when they differ, finds
-the first part that differs, on the states of the library's run.
-"""
+"""Exercise checks of Chapter 9 (the capstone): the plate from your Eq. 1 (9.1), and your whole run
+against the library's ("9.run"), naming the first of your parts that differs on the library's states."""
 
 from __future__ import annotations
 
@@ -33,18 +29,6 @@ def _plate(theta, omega):
     return y - _LK.y_min, v
 
 
-def _slip_height(theta, omega):
-    return plate_state(theta, omega, *_LK.dims)[0], _plate(theta, omega)[1]
-
-
-def _slip_no_omega(theta, omega):
-    return _plate(theta, omega)[0], _plate(theta, 1.0)[1]
-
-
-def _slip_top(theta, omega):
-    return plate_state(theta, omega, *_LK.dims)[0] - _LK.y_max, _plate(theta, omega)[1]
-
-
 def _slip_difference(theta, omega):
     h = 1e-6
     d = (_plate(theta + h, 0.0)[0] - _plate(theta, 0.0)[0]) / h
@@ -52,10 +36,13 @@ def _slip_difference(theta, omega):
 
 
 _PLATE_SLIPS = (
-    (_slip_height, "that is Eq. 1 itself, the height above the motor shaft: Y is measured from the stroke's "
-                   "lowest point, so subtract y_min = sqrt((L2 - L1)^2 - L^2)"),
-    (_slip_no_omega, "that speed is dY/dtheta, per radian: the plate's speed is dY/dtheta times omega"),
-    (_slip_top, "Y is measured from the lowest point of the stroke, not from its top"),
+    (lambda th, om: (plate_state(th, om, *_LK.dims)[0], _plate(th, om)[1]),
+     "that is Eq. 1 itself, the height above the motor shaft: Y is measured from the stroke's "
+     "lowest point, so subtract y_min = sqrt((L2 - L1)^2 - L^2)"),
+    (lambda th, om: (_plate(th, om)[0], _plate(th, 1.0)[1]),
+     "that speed is dY/dtheta, per radian: the plate's speed is dY/dtheta times omega"),
+    (lambda th, om: (plate_state(th, om, *_LK.dims)[0] - _LK.y_max, _plate(th, om)[1]),
+     "Y is measured from the lowest point of the stroke, not from its top"),
     (_slip_difference, "a finite difference is off by about 1e-6 here, and the closed loop grows that: "
                        "differentiate Eq. 1 by the chain rule"),
 )
