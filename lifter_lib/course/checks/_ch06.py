@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -444,50 +444,31 @@ _POLY_SLIPS = (
 )
 
 
-def _poly_cases():
-    """(g_T, Kp, Ki, expected coefficients) from the library's loop gains for setups the chapter does not use."""
-    out = []
+@cache
+def _poly_cases() -> dict:
+    """(g_T, Kp, Ki) -> the library's time-loop coefficients, for setups the chapter does not use."""
+    out = {}
     for Kp, Ki, e_real, units in ((17.0, 8.0, 0.6, "crank"), (30.0, 3.0, 0.63, "plate"), (5.0, 40.0, 0.7, "crank"),
                                   (60.0, 0.0, 0.63, "crank"), (2.0, 1.5, 0.66, "plate")):
         setup = LoopSetup(e_real=e_real, c1=Controller1Params(Kp=Kp, Ki=Ki, gain_units=units))
-        out.append((loop_gains(setup).time, Kp, Ki, loop_polynomials(setup)[0]))
+        out[(loop_gains(setup).time, Kp, Ki)] = loop_polynomials(setup)[0]
     return out
 
 
 def _normalised(coeffs):
     """Coefficients divided by the leading one, with trailing zeros (factors z) and leading zeros dropped."""
-    c = np.asarray(coeffs, dtype=float)
-    if c.ndim != 1:
-        raise ValueError("the coefficients must be a flat list")
-    c = np.trim_zeros(c, "f")
-    c = np.trim_zeros(c, "b")
-    if c.size == 0 or not np.all(np.isfinite(c)):
-        raise ValueError("no finite non-zero coefficient")
+    c = np.trim_zeros(np.trim_zeros(np.asarray(coeffs, dtype=float), "f"), "b")
+    if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
+        raise ValueError("not a flat list of finite coefficients")
     return c / c[0]
 
 
-def _same_poly(a, b) -> bool:
-    try:
-        x, y = _normalised(a), _normalised(b)
-    except (TypeError, ValueError, OverflowError):
-        return False
-    return x.shape == y.shape and bool(np.allclose(x, y, rtol=1e-9, atol=1e-12))
-
-
-@exercise("6.7", "my_time_loop", slips=_POLY_SLIPS)
-def ex6_time_loop_polynomial(fn) -> CheckResult:
-    """Exercise 6.7: the student's ``fn(g_T, Kp, Ki) -> coefficients`` (highest power first) of the
-    time loop's characteristic polynomial, against :func:`lifter_lib.stability.loop_polynomials`."""
-    cases = _poly_cases()
-
-    def differs(got, want):
-        return f"the coefficients (highest power first) should be {np.round(want, 6).tolist()}"
-
-    failure = _walk(fn, [c[:3] for c in cases], lambda gT, Kp, Ki: next(c[3] for c in cases if c[:3] == (gT, Kp, Ki)),
-                    _same_poly, name="my_time_loop", show=lambda c: f"g_T = {c[0]:.5g}, Kp = {c[1]:g}, Ki = {c[2]:g}",
-                    slips=_POLY_SLIPS, exercise_hint=differs)
-    return verdict(failure, f"your polynomial matches the bounce map's time loop for {len(cases)} gain settings you "
-                   "had not seen.")
+# Exercise 6.7: fn(g_T, Kp, Ki) -> the time loop's characteristic polynomial, highest power first
+ex6_time_loop_polynomial = compared(
+    "6.7", "my_time_loop", lambda: [dict(zip(("g_T", "Kp", "Ki"), k, strict=True)) for k in _poly_cases()],
+    lambda gT, Kp, Ki: _poly_cases()[(gT, Kp, Ki)], slips=_POLY_SLIPS, convert=_normalised,
+    what="the coefficients (highest power first, divided by the leading one)",
+    right="your polynomial matches the bounce map's time loop for {n} gain settings you had not seen.")
 
 
 # ----- end-of-chapter exercise ----------------------------------------------------------------------------

@@ -84,12 +84,18 @@ def _differs(got, want, tol) -> bool:
     return g.shape != w.shape or not np.allclose(g, w, rtol=tol, atol=tol)
 
 
-def _ask(part, fn, *args):
+def _ask(fn, *args):
     """The part's answer, or the message of what went wrong."""
     try:
         return fn(*args), None
     except Exception as exc:  # noqa: BLE001 - the student's code may fail in any way
         return None, f"raised {type(exc).__name__}: {exc}"[:200]
+
+
+def _said(fn, args, want, tol):
+    """What the part did (``raised ...``, ``gives ...``) when its answer is not ``want``, else None."""
+    got, err = _ask(fn, *args)
+    return err or (f"gives {got!r}" if got is None or _differs(got, want, tol) else None)
 
 
 def _c2_detail(ref, c2, targets, k, j):
@@ -116,7 +122,7 @@ def _c2_detail(ref, c2, targets, k, j):
 
 def _c1_detail(c1, state, meas, params, tg, new_state, j):
     """How the student's Controller 1 departs from the paper's after hit ``j + 1``, or None."""
-    got, err = _ask("controller1", c1, state, meas, params)
+    got, err = _ask(c1, state, meas, params)
     try:
         mine = [float(getattr(got[0], n)) for n in ("t_hit", "M_ref", "Vm_ref")]
     except Exception:  # noqa: BLE001 - not (Targets, state)
@@ -146,23 +152,18 @@ def _next_hit_detail(nh, s, t0, j, hv, crank):
         y, w = plate_at(*crank, t - t0, a, alpha, lk.dims, lk.y_min)
         return h - y, v - w
     lo = max(t0, hv[2] + 1e-9)
-    got, err = _ask("next_hit", nh, gap, lo, t0 + ts)
     want = next_hit(gap, lo, t0 + ts, s.xtol)
-    if err or got is None or _differs(got, want, _TOL_T):
-        return (f"in the sample [{lo:.6f}, {t0 + ts:.6f}] s of hit {j + 1} it "
-                f"{err or f'gives {got!r}'}; the hit is at {want!r} s")
-    return None
+    said = _said(nh, (gap, lo, t0 + ts), want, _TOL_T)
+    return said and f"in the sample [{lo:.6f}, {t0 + ts:.6f}] s of hit {j + 1} it {said}; the hit is at {want!r} s"
 
 
 def _impact_detail(im, s, c, j):
     """What the student's ``impact`` gets wrong at hit ``j`` (or None)."""
     args = (float(c.plate_speed[j]), float(c.ball_speed_before[j]), s.e_real, s.mass_ratio_real)
-    got, err = _ask("impact", im, *args)
     want = impact(*args)
-    if err or _differs(got, want, 1e-10):
-        return (f"at hit {j + 1} (V_Lf = {args[0]:.6g} m/s, V_bf = {args[1]:.6g} m/s, "
-                f"e = {args[2]:g}) it {err or f'gives {got!r}'}; Eq. 13 gives {want:.10g} m/s")
-    return None
+    said = _said(im, args, want, 1e-10)
+    return said and (f"at hit {j + 1} (V_Lf = {args[0]:.6g} m/s, V_bf = {args[1]:.6g} m/s, e = {args[2]:g}) it "
+                     f"{said}; Eq. 13 gives {want:.10g} m/s")
 
 
 def _culprit(ref, machine: dict, plate):
@@ -177,43 +178,33 @@ def _culprit(ref, machine: dict, plate):
         tc = float(c.time[j])
         k = int(np.searchsorted(ref.t, tc, side="right")) - 1
         th_k, om_k, u_k = float(ref.crank_angle[k]), float(ref.crank_speed[k]), float(ref.u[k])
-        if targets is not None and c2 is not None:  # the inputs from the last targets to this hit
-            detail = _c2_detail(ref, c2, targets, k, j)
-            if detail:
-                return j, "controller2", detail
+        # the inputs from the last targets to this hit
+        if targets is not None and c2 is not None and (detail := _c2_detail(ref, c2, targets, k, j)):
+            return j, "controller2", detail
         thc, omc = propagate_crank(th_k, om_k, u_k, tc - ref.t[k], a, alpha)
-        if plate is not None:
-            got, err = _ask("plate", plate, thc, omc)
-            want = (float(c.hit_height[j]), float(c.plate_speed[j]))
-            if err or _differs(got, want, 1e-10):
-                return j, "plate", (f"at hit {j + 1} (theta = {thc:.6g} rad, omega = {omc:.6g} rad/s) it "
-                                    f"{err or f'gives {got}'}; the linkage gives ({want[0]:.10g} m, {want[1]:.10g} m/s)")
+        want = (float(c.hit_height[j]), float(c.plate_speed[j]))
+        if plate is not None and (said := _said(plate, (thc, omc), want, 1e-10)):
+            return j, "plate", (f"at hit {j + 1} (theta = {thc:.6g} rad, omega = {omc:.6g} rad/s) it {said}; "
+                                f"the linkage gives ({want[0]:.10g} m, {want[1]:.10g} m/s)")
         t_prev, h_prev, v_prev = ((0.0, float(s.release_height), 0.0) if j == 0 else
                                   (float(c.time[j - 1]), float(c.hit_height[j - 1]), float(c.ball_speed_after[j - 1])))
-        if fl is not None:
-            got, err = _ask("flight", fl, h_prev, v_prev, tc - t_prev)
-            want = (float(c.hit_height[j]), float(c.ball_speed_before[j]))
-            if err or _differs(got, want, 1e-10):
-                return j, "flight", (f"on the flight to hit {j + 1} (h0 = {h_prev:.6g} m, v0 = {v_prev:.6g} m/s, "
-                                     f"t = {tc - t_prev:.6g} s) it {err or f'gives {got}'}; the exact flight "
-                                     f"({want[0]:.10g} m, {want[1]:.10g} m/s)")
-        if nh is not None:
-            detail = _next_hit_detail(nh, s, float(ref.t[k]), j, (h_prev, v_prev, t_prev), (th_k, om_k, u_k))
-            if detail:
-                return j, "next_hit", detail
-        if im is not None:
-            detail = _impact_detail(im, s, c, j)
-            if detail:
-                return j, "impact", detail
+        want = (float(c.hit_height[j]), float(c.ball_speed_before[j]))
+        if fl is not None and (said := _said(fl, (h_prev, v_prev, tc - t_prev), want, 1e-10)):
+            return j, "flight", (f"on the flight to hit {j + 1} (h0 = {h_prev:.6g} m, v0 = {v_prev:.6g} m/s, "
+                                 f"t = {tc - t_prev:.6g} s) it {said}; the exact flight "
+                                 f"({want[0]:.10g} m, {want[1]:.10g} m/s)")
+        if nh is not None and (detail := _next_hit_detail(nh, s, float(ref.t[k]), j, (h_prev, v_prev, t_prev),
+                                                          (th_k, om_k, u_k))):
+            return j, "next_hit", detail
+        if im is not None and (detail := _impact_detail(im, s, c, j)):
+            return j, "impact", detail
         if s.controller != "controller1" or math.isnan(float(c.Y_ref[j])):
             break
         meas = Measurement(float(c.measured_time[j]), float(c.hit_height[j]), float(c.plate_speed[j]), thc, omc,
                            float(c.Hr[j]))
         tg, new_state = next_targets(state, meas, s.c1)
-        if c1 is not None:
-            detail = _c1_detail(c1, state, meas, s.c1, tg, new_state, j)
-            if detail:
-                return j, "controller1", detail
+        if c1 is not None and (detail := _c1_detail(c1, state, meas, s.c1, tg, new_state, j)):
+            return j, "controller1", detail
         state, targets = new_state, (k + 1, (float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit)))
     return None
 
