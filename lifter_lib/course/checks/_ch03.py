@@ -227,10 +227,8 @@ def ex3_last_gain(N, answer) -> CheckResult:
     N = require_int("N", N, lo=1)
     tau = FIG7.T / N
     a = FIG7.a
-    C1a, _ = coefficients(0.0, 1.0, 0.0, 0.0, tau, a)
-    C1b, _ = coefficients(0.0, 0.0, 0.0, 0.0, tau, a)
-    expected = -a * (float(C1a) - float(C1b))
-    du0 = -a * (float(coefficients(0.0, 1.0, 0.0, 0.0, tau, a)[1]) - float(coefficients(0.0, 0.0, 0.0, 0.0, tau, a)[1]))
+    one, zero = coefficients(0.0, 1.0, 0.0, 0.0, tau, a), coefficients(0.0, 0.0, 0.0, 0.0, tau, a)
+    expected, du0 = (-a * (float(one[i]) - float(zero[i])) for i in (0, 1))  # d(slope)/dv0 and du(0)/dv0
     return number("gain", answer, expected, rel=1e-6, what=f"d(du/dt)/dv0 for N = {N} [V/s per rad/s]",
                   hint="Make two plans over the last interval tau = T/N that differ only in v0 (by 1 rad/s) "
                        "and compare the slopes (u(tau) - u(0))/tau of their inputs.",

@@ -54,19 +54,6 @@ _SLIPS = (
 )
 
 
-class _Recorded:
-    """The student's function, remembering its last case and output (for :func:`_angle_slip`)."""
-
-    def __init__(self, fn):
-        self.fn, self.last = fn, None
-
-    def __call__(self, *args):
-        self.last = None
-        out = self.fn(*args)
-        self.last = (args, out)
-        return out
-
-
 def _sorted_angles(out):
     return np.sort(np.atleast_1d(np.asarray(out, dtype=float)).ravel())
 
@@ -166,10 +153,6 @@ def _map_cases():
     return [{"x": x, "setup": s} for s in _UNSEEN_LOOPS for x in _map_states(s)]
 
 
-def _map_reference(x, setup):
-    return bounce_map(x, setup)
-
-
 _MAP_SLIPS = (
     (lambda x, s: bounce_map(x, replace(s, e_real=s.c1.e)),
      "the impact uses Controller 1's nominal e (setup.c1.e); the real ball bounces with setup.e_real"),
@@ -184,36 +167,17 @@ _MAP_SLIPS = (
 )
 
 
-def _angle_slip(failure, rec):
-    """Name an angle off by whole turns (not re-expressed on the rising branch)."""
-    if failure is None or "Likely:" in failure or rec.last is None:
-        return failure
-    (x, setup), out = rec.last
-    try:
-        got = np.asarray(out, dtype=float)
-    except (TypeError, ValueError):
-        return failure
-    want = bounce_map(x, setup)
-    if got.shape != want.shape or not np.allclose(got[1:], want[1:], rtol=1e-7, atol=1e-8):
-        return failure
-    turns = (got[0] - want[0]) / (2 * math.pi)
-    if abs(turns - round(turns)) < 1e-6:
-        return failure + (f" Likely: the angle is {round(turns):d} whole turns off: re-express it on the rising branch "
-                          "(lk.theta_from_displacement(lk.displacement(theta))), so that the state can repeat.")
-    return failure
+_TURN_SLIPS = tuple((lambda x, s, k=k: bounce_map(x, s) + np.r_[2 * math.pi * k, np.zeros(5)],
+                     f"the angle is {k:d} whole turns off: re-express it on the rising branch "
+                     "(lk.theta_from_displacement(lk.displacement(theta))), so that the state can repeat")
+                    for k in (-4, -3, -2, -1, 1, 2, 3, 4))
 
-
-@exercise("7.3", "my_bounce_map", wrong=lambda fn: [(lambda x, s, f=slip: f(x, s),) for slip, _ in _MAP_SLIPS])
-def ex7_bounce_map(fn) -> CheckResult:
-    """Exercise 7.3: the student's ``fn(x, setup)`` -> the state at the next hit (the bounce map with
-    an ideal Controller 2, in the order of ``st.STATE_NAMES``)."""
-    cases = _map_cases()
-    rec = _Recorded(fn)
-    failure = _student.first_failure(rec if callable(fn) else fn, cases, _map_reference, name="my_bounce_map",
-                                     rel=1e-7, abs_=1e-8, what="the state at the next hit", slips=_MAP_SLIPS)
-    failure = _angle_slip(failure, rec)
-    return verdict(failure, f"your map gives the library's next state on {len(cases)} states and setups you had "
-                   "not seen (other Hr, real e and gains, sums that are not zero).")
+# Exercise 7.3: fn(x, setup) -> the state at the next hit (the bounce map with an ideal Controller 2)
+ex7_bounce_map = compared(
+    "7.3", "my_bounce_map", _map_cases, bounce_map, slips=_MAP_SLIPS + _TURN_SLIPS,
+    wrong=lambda fn: [(slip,) for slip, _ in _MAP_SLIPS], rel=1e-7, abs_=1e-8, what="the state at the next hit",
+    right="your map gives the library's next state on {n} states and setups you had not seen (other Hr, real e "
+          "and gains, sums that are not zero).")
 
 
 # ----- Exercises 7.3-7.6: the bounce map, its Jacobian, its eigenvalues, the time loop's root locus ----
@@ -378,36 +342,34 @@ def ex7_time_loop(fn) -> CheckResult:
     ``1 + L(z) = 0`` is ``z^3 - z^2 + g_T (Kp + Ki) z - g_T Kp``."""
     import control
 
-    failure = None
-    for i, (gT, Kp, Ki, dt) in enumerate(_UNSEEN_TIME_LOOPS, 1):
-        where = (f"on case {i} of {len(_UNSEEN_TIME_LOOPS)} "
-                 f"({_student.show_case({'gT': gT, 'Kp': Kp, 'Ki': Ki, 'dt': dt})})")
-        try:
-            L = _student.call(fn, gT, Kp, Ki, dt, name="time_loop")
-        except _student.StudentFailure as exc:
-            failure = f"{where}: {exc}."
-            break
+    def problem(L, gT, Kp, Ki, dt):
         if not isinstance(L, control.TransferFunction):
-            failure = (f"{where}: time_loop returned {_student.describe(L)}; it should return a transfer function, "
-                       "control.tf(num, den, dt)" + (" (is a `return` missing?)" if L is None else "") + ".")
-            break
+            return (f"time_loop returned {_student.describe(L)}; it should return a transfer function, "
+                    "control.tf(num, den, dt)" + (" (is a `return` missing?)" if L is None else ""))
         if not control.isdtime(L, strict=True) or not math.isclose(float(L.dt), dt):
-            failure = (f"{where}: the transfer function has dt = {L.dt!r}; the loop runs bounce by bounce, so make it "
-                       f"discrete with the sample time given, control.tf(num, den, dt) with dt = {dt:g}.")
-            break
+            return (f"the transfer function has dt = {L.dt!r}; the loop runs bounce by bounce, so make it "
+                    f"discrete with the sample time given, control.tf(num, den, dt) with dt = {dt:g}")
         if L.ninputs != 1 or L.noutputs != 1:
-            failure = f"{where}: make one transfer function with one input and one output."
-            break
-        got = _closed_loop(L)
-        want = _time_poly(gT, Kp, Ki)
+            return "make one transfer function with one input and one output"
+        got, want = _closed_loop(L), _time_poly(gT, Kp, Ki)
         if got.shape == want.shape and np.allclose(got, want, rtol=1e-9, atol=1e-12):
-            continue
+            return None
         hint = next((h for slip, h in _TIME_SLIPS
                      if slip(gT, Kp, Ki).shape == got.shape and np.allclose(got, slip(gT, Kp, Ki), rtol=1e-9, atol=1e-12)),
                     "")
-        failure = (f"{where}: 1 + L(z) = 0 should be z^3 - z^2 + g_T (Kp + Ki) z - g_T Kp, coefficients "
-                   f"{np.round(want, 6).tolist()}; yours gives {np.round(got, 6).tolist()} (tolerance rel 1e-9)."
-                   + (f" Likely: {hint}." if hint else ""))
-        break
+        return (f"1 + L(z) = 0 should be z^3 - z^2 + g_T (Kp + Ki) z - g_T Kp, coefficients "
+                f"{np.round(want, 6).tolist()}; yours gives {np.round(got, 6).tolist()} (tolerance rel 1e-9)"
+                + (f". Likely: {hint}" if hint else ""))
+
+    failure = None
+    for i, (gT, Kp, Ki, dt) in enumerate(_UNSEEN_TIME_LOOPS, 1):
+        where = f"on case {i} of {len(_UNSEEN_TIME_LOOPS)} ({_student.show_case({'gT': gT, 'Kp': Kp, 'Ki': Ki, 'dt': dt})})"
+        try:
+            said = problem(_student.call(fn, gT, Kp, Ki, dt, name="time_loop"), gT, Kp, Ki, dt)
+        except _student.StudentFailure as exc:
+            said = str(exc)
+        if said:
+            failure = f"{where}: {said}."
+            break
     return verdict(failure, f"your loop's closed-loop polynomial is the time loop's on {len(_UNSEEN_TIME_LOOPS)} "
                    "cases you had not seen.")
