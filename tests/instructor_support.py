@@ -54,7 +54,7 @@ class SolutionRun:
 
     path: Path
     nb: object  # the executed notebook: each cell with its outputs
-    checks: list[dict]  # one record per ``checks.ex...`` call, in order (tests/record_checks.py)
+    checks: list[dict]  # one record per ``checks.check("N.M", ...)`` call, in order (tests/record_checks.py)
     errors: list[tuple[int, str]]  # (cell index, exception name) of every cell that raised
 
 
