@@ -124,7 +124,7 @@ def _imports_and_solutions(nb):
             tree = ast.parse(code)
         except SyntaxError:
             continue
-        solution = "solution" in cell.get("metadata", {}).get("tags", []) or "checks.ex" in cell.source
+        solution = "solution" in cell.get("metadata", {}).get("tags", []) or "checks.check(" in cell.source
         for node in tree.body:
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("lifter_lib"):
                 node.names = [a for a in node.names if (a.asname or a.name) not in REFERENCES]
@@ -208,7 +208,7 @@ class Parts:
         return not_ready
 
     def names(self) -> dict:
-        """simulate's keyword -> (the student's function, its exercise), for ``checks.lifter_run``."""
+        """simulate's keyword -> (the student's function, its exercise), for ``checks.check("9.run", ...)``."""
         out = {"plate": ("my_plate", "9.1")}
         for key, fn in KEYWORDS.items():
             ch = self.chapters.get(_chapter_of(fn))
