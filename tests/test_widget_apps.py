@@ -152,7 +152,7 @@ def test_live_png_decodes_to_the_rendered_pixels():
     live = LiveFigure(_LineView(new_figure((3, 2))))
     live.view.update(1.0)
     png = live.png()
-    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), live.render())
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), live.render()[..., :3])  # opaque: RGB
 
 
 class _LineView(View):
@@ -273,3 +273,4 @@ def test_the_live_app_pattern_runs():
     app.controls["N"].max = 200
     app.controls["N"].value = 200  # dh = 2.5 ms < ts
     assert app.error and "dh" in app.message
+

@@ -5,8 +5,9 @@ The static part is drawn once and kept as a background; a move redraws only the 
 
 from __future__ import annotations
 
-import io
 import math
+import struct
+import zlib
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -22,12 +23,22 @@ def new_figure(figsize=(8.0, 3.6), dpi: float = 100) -> Figure:
 
 
 def png_of(rgba: np.ndarray) -> bytes:
-    """Encode RGBA pixels (``canvas.buffer_rgba()``) as PNG with fast zlib compression."""
-    from PIL import Image
+    """Encode RGBA pixels (``canvas.buffer_rgba()``, opaque) as an RGB PNG.
 
-    buf = io.BytesIO()
-    Image.fromarray(rgba).save(buf, format="png", compress_level=1)
-    return buf.getvalue()
+    Every row keeps PNG filter type 0 (none) and zlib runs at level 1. Pillow tries all five row
+    filters on every row; for flat-coloured plots that costs about twice the time and gains
+    nothing in size, and the encoding is most of a slider move's time in the kernel.
+    """
+    h, w = rgba.shape[:2]
+    rows = np.zeros((h, 1 + 3 * w), np.uint8)  # a leading 0 on each row: filter type none
+    rows[:, 1:] = rgba[..., :3].reshape(h, 3 * w)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)  # 8-bit RGB, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows.tobytes(), 1))
+            + chunk(b"IEND", b""))
 
 
 def _nice_limits(lo: float, hi: float, margin: float) -> tuple[float, float]:
