@@ -20,7 +20,7 @@ from lifter_lib import LifterError
 from lifter_lib import sound as A
 from lifter_lib.ball import Ball
 from lifter_lib.sound import synth as S
-from lifter_lib.sound.restitution import _predict_intervals, _speed_dependence
+from lifter_lib.sound.restitution import _predict_intervals, _speed_dependence, fit_log_intervals
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data"
@@ -299,7 +299,7 @@ def test_real_recording():
     r30 = A.restitution(span)
     assert 0.93 <= r30.estimate <= 0.96
     # the hand marks give the same e as the onsets: their lag cancels in the intervals
-    assert abs(A.fit_log_intervals(np.diff(marks))[0] - A.fit_log_intervals(np.diff(span))[0]) < 0.001
+    assert abs(fit_log_intervals(np.diff(marks))[0] - fit_log_intervals(np.diff(span))[0]) < 0.001
     # the licence and the credit travel with the files
     assert "Tim Erickson" in (REAL / "LICENSE").read_text() and "MIT" in (REAL / "LICENSE").read_text()
     assert "Tim Erickson" in (DATA / "README.md").read_text()
@@ -354,7 +354,7 @@ def test_geometric_intervals_give_e_exactly():
 def test_noisy_intervals_interval_covers():
     rng = np.random.default_rng(5)
     T = 0.4 * 0.65 ** np.arange(6) * (1 + 0.002 * rng.standard_normal(6))
-    lo, hi = A.fit_log_intervals(T)[1]
+    lo, hi = fit_log_intervals(T)[1]
     assert lo < 0.65 < hi
 
 
@@ -516,7 +516,7 @@ def test_exercise_checks_accept_right_and_reject_wrong():
     r = A.restitution(real)
     total = r.intervals[0] / (1 - r.estimate)
     assert checks.ex4_total_bounce_time(total) and not checks.ex4_total_bounce_time(total * 1.05)
-    assert checks.ex4_e_interval(lambda times: A.fit_log_intervals(np.diff(times)))
+    assert checks.ex4_e_interval(lambda times: fit_log_intervals(np.diff(times)))
     for slip in checks.ex4_e_interval.wrong_answers(None):
         res = checks.ex4_e_interval(*slip)
         assert not res and "case 1 of" in res.message

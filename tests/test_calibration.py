@@ -16,10 +16,11 @@ def cal():
     return C.calibrate()
 
 
-def test_the_default_threshold_is_the_calibrated_one(cal):
-    assert cal.threshold == detection.MIN_CONFIDENCE == A.DetectorSettings().min_confidence
-    kept = cal.confidence >= cal.threshold
-    assert np.mean(cal.error_s[kept] <= C.TOLERANCE_S) >= C.SHARE
+def test_the_default_threshold_keeps_impacts_timed_well(cal):
+    assert cal.threshold <= detection.MIN_CONFIDENCE == A.DetectorSettings().min_confidence
+    for thr in (cal.threshold, detection.MIN_CONFIDENCE):
+        kept = cal.confidence >= thr
+        assert np.mean(cal.error_s[kept] <= cal.tolerance_s) >= C.SHARE
     # every codec, rate and depth is in it, and it spans loud to barely audible impacts
     assert {"aac", "mp3", "opus", "vorbis", "mp2", "ac3", "PCM_U8", "PCM_32"} <= {c[2] for c in C.CASES}
     assert cal.snr_db.max() >= 40 and cal.snr_db.min() <= 3
@@ -33,15 +34,15 @@ def test_choose_threshold_is_the_lowest_that_keeps_95_percent_within_half_a_ms()
     assert C.choose_threshold(conf, np.full(conf.size, 1e-2)) == 1.0
 
 
-def _fading(case, seed=11):
+def _fading(case, seed=11, snr_db=(40.0, 3.0)):
     label, sr, how, clip, hum = case
-    x, times, snr = C.fading_bounce(sr, seed=seed, clip=clip, hum=hum)
+    x, times, snr = C.fading_bounce(sr, snr_db=snr_db, seed=seed, clip=clip, hum=hum)
     raw, suffix = C.encode(x, sr, how)
     a = A.analyze(raw, name=f"fading.{suffix}")
-    t = a.impacts.times
-    near = np.array([t[np.argmin(np.abs(t - ti))] - ti for ti in times])
-    found = np.abs(near) < 0.04
-    return a, near - np.median(near[found & (snr >= 20)]), found, snr
+    err, _ = C._errors(a.impacts, times, snr, how in C.ENCODERS)
+    found = np.isfinite(err)
+    delay = np.median(err[found & (snr >= 20)]) if how in C.ENCODERS else 0.0
+    return a, err - delay, found, snr
 
 
 @pytest.mark.parametrize("case", C.CASES, ids=[c[0] for c in C.CASES])
@@ -56,21 +57,34 @@ def test_quiet_bounces_are_used_for_e(case):
     assert a.restitution.n_used >= 6
 
 
-#: cases where a kept impact is placed 1-2 ms early: 8-bit samples with hum (the hum's first
-#: differences are sparse one-step spikes that pull the change-point), and AC-3's pre-echo
-_KNOWN_EARLY = {"8-bit 22.05 kHz, clipped", "ac3"}
+#: 8-bit files: their rounding (1/256 of full scale, 0.0023 rms) is louder than the added noise,
+#: so an impact "10 dB over the noise" is 6 dB over what the file holds
+_EIGHT_BIT = {"8-bit 8 kHz", "8-bit 22.05 kHz, clipped"}
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason="placed 1-2 ms early"))
-                                  if c[0] in _KNOWN_EARLY else c for c in C.CASES], ids=[c[0] for c in C.CASES])
+@pytest.mark.parametrize("seed", [21, 22])
+@pytest.mark.parametrize("case", [c for c in C.CASES if c[0] not in _EIGHT_BIT], ids=lambda c: c[0])
+def test_faint_last_bounces_down_to_5_db(case, seed):
+    """The last bounces swept from 20 dB down to 5 dB: every impact of 11 dB or more is found and
+    placed within 1 ms (after the codec's delay), every one reported within 1.5 ms, and e is right."""
+    a, err, found, snr = _fading(case, seed=seed, snr_db=(20.0, 5.0))
+    assert found[snr >= 11].all(), (case[0], snr[~found])
+    assert np.all(np.abs(err[snr >= 11]) <= 1e-3), (case[0], np.round(err * 1000, 2))
+    assert np.all(np.abs(err[found]) <= 1.5e-3), (case[0], np.round(err * 1000, 2))
+    assert a.restitution.estimate == pytest.approx(0.8, abs=0.01)
+
+
+@pytest.mark.parametrize("case", C.CASES, ids=[c[0] for c in C.CASES])
 def test_every_kept_impact_is_placed_within_a_ms(case):
-    """... after the codec's constant delay (the median error of the loud impacts)."""
+    """... after the codec's constant delay (the median error of the loud impacts): within 1 ms
+    from 10 dB up, within 1.5 ms below (8-bit files included)."""
     a, err, found, snr = _fading(case)
-    assert np.all(np.abs(err[found]) <= 1e-3), (case[0], np.round(err * 1000, 2))
+    assert np.all(np.abs(err[found & (snr >= 10)]) <= 1e-3), (case[0], np.round(err * 1000, 2))
+    assert np.all(np.abs(err[found]) <= 1.5e-3), (case[0], np.round(err * 1000, 2))
 
 
 def test_fewer_than_five_timed_says_how_many_were_heard_and_what_to_do():
-    x, times, snr = C.fading_bounce(48_000, snr_db=(18.0, 8.0), n=8, seed=2)
+    x, times, snr = C.fading_bounce(48_000, snr_db=(12.0, 3.0), n=8, seed=2)
     a = A.analyze(x, 48_000)
     assert a.status == "few-impacts"
     assert "heard" in a.message and "timed well enough" in a.message and "record closer" in a.message

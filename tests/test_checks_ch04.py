@@ -11,7 +11,7 @@ from instructor_support import NOTEBOOKS
 
 from lifter_lib.course import checks
 from lifter_lib.course.checks import _student, ch04
-from lifter_lib.sound import fit_log_intervals
+from lifter_lib.sound.restitution import fit_log_intervals
 
 CHAPTER = NOTEBOOKS / "04-listening-to-the-ball.ipynb"
 

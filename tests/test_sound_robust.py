@@ -255,9 +255,7 @@ def test_low_snr_impact_placed_within_a_ms_or_not_reported(seed):
     assert near.size <= 1 and (near.size == 0 or abs(near[0] - t0) <= 1e-3), (near - t0) * 1000
 
 
-@pytest.mark.parametrize("seed", [104, 112, pytest.param(197, marks=pytest.mark.xfail(
-    strict=True, reason="the calibrated threshold (0.25) keeps this weak bounce in a loud one's echo, "
-                        "2.2 ms off: 95 % within 0.5 ms is a share, not every impact")), 286])
+@pytest.mark.parametrize("seed", [104, 112, 197, 286])
 def test_weak_last_bounce_in_a_clipped_recording(seed):
     """The issue's case: a weak bounce after a loud, clipped one, in its echo; seeds that used to
     misplace it by about 5 ms with confidence 0.5-0.9."""

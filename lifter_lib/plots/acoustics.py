@@ -22,9 +22,9 @@ def plot_signal(rec, impacts=None, truth=None, ax=None, title=None):
 
     Parameters
     ----------
-    rec : lifter_lib.sound.Recording
+    rec : lifter_lib.sound.loading.Recording
         The recording.
-    impacts : lifter_lib.sound.Impacts, optional
+    impacts : lifter_lib.sound.detection.Impacts, optional
         Detected onsets (red).
     truth : array_like, optional
         True impact times [s] (green).
@@ -62,7 +62,7 @@ class DetectorView(View):
     ----------
     fig : matplotlib.figure.Figure
         The figure to draw on.
-    rec : lifter_lib.sound.Recording
+    rec : lifter_lib.sound.loading.Recording
         The recording whose signal is drawn.
     truth : array_like, optional
         True impact times [s].
@@ -105,11 +105,11 @@ def plot_zoom(rec, onset, impacts=None, truth=None, before=0.002, after=0.006, a
 
     Parameters
     ----------
-    rec : lifter_lib.sound.Recording
+    rec : lifter_lib.sound.loading.Recording
         The recording.
     onset : float
         The instant shown at 0 [s].
-    impacts : lifter_lib.sound.Impacts, optional
+    impacts : lifter_lib.sound.detection.Impacts, optional
         Detected onsets (red).
     truth : array_like, optional
         True impact times [s] (green).
@@ -146,7 +146,7 @@ def plot_intervals(res, ax=None, label="intervals"):
 
     Parameters
     ----------
-    res : lifter_lib.sound.Restitution
+    res : lifter_lib.sound.restitution.Restitution
         The estimate of e.
     ax : matplotlib.axes.Axes, optional
     label : str
@@ -212,7 +212,7 @@ def plot_drift(comparison, ax=None):
 
     Parameters
     ----------
-    comparison : lifter_lib.sound.DriftComparison
+    comparison : lifter_lib.sound.restitution.DriftComparison
         From :func:`lifter_lib.sound.compare_drift`.
     ax : matplotlib.axes.Axes, optional
 
@@ -236,7 +236,7 @@ def plot_analysis(a):
 
     Parameters
     ----------
-    a : lifter_lib.sound.Analysis
+    a : lifter_lib.sound.analysis.Analysis
         The analysis of one recording.
 
     Returns
@@ -261,5 +261,3 @@ def plot_analysis(a):
         ax.set_axis_off()
     return fig
 
-
-__all__ = ["DetectorView", "plot_analysis", "plot_drift", "plot_intervals", "plot_signal", "plot_zoom"]

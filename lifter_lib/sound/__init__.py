@@ -2,17 +2,15 @@
 
 :mod:`.loading` reads files, bytes and arrays; :mod:`.detection` finds the impact onsets;
 :mod:`.restitution` gives e and the heights from the intervals; :mod:`.phyphox` reads a phone's
-event times; :mod:`.analysis` is the whole pipeline (:func:`analyze`); :mod:`.synth` renders the
-synthesized recordings.
+event times; :mod:`.analysis` is the whole pipeline (:func:`analyze`); :mod:`.calibration` says
+what the detector's confidence means; :mod:`.synth` renders the synthesized recordings.
 """
 
-from .analysis import Analysis, analyze, match_impacts
-from .detection import DetectorSettings, Envelope, Impacts, detect_impacts, envelope
-from .loading import Recording, load_recording
-from .restitution import DriftComparison, Restitution, compare_drift, fit_log_intervals, restitution
+from .analysis import analyze, detect_impacts, match_impacts
+from .calibration import calibrate
+from .detection import DetectorSettings
+from .loading import load_recording
+from .restitution import compare_drift, fit_log_intervals, restitution  # noqa: F401 (the checks use the fit)
 
-__all__ = [
-    "Analysis", "DetectorSettings", "DriftComparison", "Envelope", "Impacts", "Recording", "Restitution",
-    "analyze", "compare_drift", "detect_impacts", "envelope", "fit_log_intervals", "load_recording",
-    "match_impacts", "restitution",
-]
+__all__ = ["DetectorSettings", "analyze", "calibrate", "compare_drift", "detect_impacts", "load_recording",
+           "match_impacts", "restitution"]

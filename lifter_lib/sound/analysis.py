@@ -23,6 +23,7 @@ from .detection import (
     EnvelopeBuilder,
     Impacts,
     OnsetRefiner,
+    _as_recording,
     as_settings,
     candidate_frames,
     envelope_from_energy,
@@ -341,10 +342,38 @@ def _is_zip(source) -> bool:
     return False
 
 
-def _analyze_recording(rec: Recording, settings: DetectorSettings, ball: Ball) -> Analysis:
+def _scan_recording(rec: Recording, settings: DetectorSettings) -> _Scan:
+    """:func:`_scan` of a loaded recording."""
     src = open_audio(rec.samples, rec.sample_rate, rec.name)
     src.subtype = rec.subtype
-    scan = _scan(src, settings)
+    return _scan(src, settings)
+
+
+def detect_impacts(rec: Recording, settings: DetectorSettings = _DEFAULT) -> Impacts:
+    """Impact onsets in ``rec`` to a fraction of a sample period (Section 2.1, Fig. 2).
+
+    Parameters
+    ----------
+    rec : Recording
+        One channel (from :func:`~lifter_lib.sound.loading.load_recording`).
+    settings : DetectorSettings
+        Thresholds, hold-off, guard and confidence.
+
+    Returns
+    -------
+    Impacts
+        Possibly empty; only onsets with confidence >= ``settings.min_confidence``.
+
+    Raises
+    ------
+    LifterError
+        Arguments of the wrong type, a band that does not fit the sample rate, fewer than 4 frames.
+    """
+    return _scan_recording(_as_recording(rec), as_settings(settings)).impacts[0]
+
+
+def _analyze_recording(rec: Recording, settings: DetectorSettings, ball: Ball) -> Analysis:
+    scan = _scan_recording(rec, settings)
     require(not scan.silent[0], constant_message(rec.name, rec.channel, float(scan.hi[0])))
     info = SourceInfo(rec.name, "audio", rec.sample_rate, rec.channel, rec.n_channels, rec.duration,
                       rec.codec, rec.lossy)
@@ -416,5 +445,3 @@ def _analyze_times(times, name: str = "event times", ball: Ball = BALL_IN_AIR, k
     status, message, res = _restitution_or_reason(t, ball, min_interval)
     return Analysis(info, imp, res, message, status)
 
-
-__all__ = ["Analysis", "analyze", "match_impacts"]

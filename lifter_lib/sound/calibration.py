@@ -140,6 +140,8 @@ class Calibration:
         The constant delay taken off each case [s].
     threshold : float
         :func:`choose_threshold` of these impacts.
+    tolerance_s : float
+        "Timed well": within this of the truth [s].
     """
 
     case: np.ndarray
@@ -148,6 +150,7 @@ class Calibration:
     error_s: np.ndarray
     delay_s: dict
     threshold: float
+    tolerance_s: float = TOLERANCE_S
 
 
 def choose_threshold(confidence, error_s, tolerance_s: float = TOLERANCE_S, share: float = SHARE,
@@ -178,6 +181,20 @@ def choose_threshold(confidence, error_s, tolerance_s: float = TOLERANCE_S, shar
     return 1.0
 
 
+def _errors(imp, times, snr, lossy: bool):
+    """Timing error [s] (inf: not placed) and confidence (NaN) of each true impact: the nearest
+    detection within 1.5 ms after the constant delay (a lossy codec's: the loud impacts' median)."""
+    near = np.array([imp.times[np.argmin(np.abs(imp.times - t))] - t if len(imp) else np.inf for t in times])
+    loud = (snr >= 20) & (np.abs(near) < 0.04)
+    delay = float(np.median(near[loud])) if lossy and loud.any() else 0.0
+    err, conf = np.full(times.size, np.inf), np.full(times.size, np.nan)
+    for i, t in enumerate(times):
+        j = int(np.argmin(np.abs(imp.times - delay - t))) if len(imp) else -1
+        if j >= 0 and abs(imp.times[j] - delay - t) <= 1.5e-3:
+            err[i], conf[i] = imp.times[j] - t, imp.confidence[j]
+    return err, conf
+
+
 def calibrate(cases=CASES, seed: int = 0) -> Calibration:
     """Run the detector, with no confidence threshold, on every case; see the module docstring.
 
@@ -200,17 +217,9 @@ def calibrate(cases=CASES, seed: int = 0) -> Calibration:
         x, times, snr = fading_bounce(sr, seed=seed + k, clip=clip, hum=hum)
         raw, suffix = encode(x, sr, how)
         imp = analysis.analyze(raw, name=f"calibration.{suffix}", settings=settings).impacts
-        err = np.full(times.size, np.inf)
-        conf = np.full(times.size, np.nan)
-        for i, t in enumerate(times):  # the nearest detection within 40 ms (an AAC delay is 21 ms)
-            j = int(np.argmin(np.abs(imp.times - t))) if len(imp) else -1
-            if j >= 0 and abs(imp.times[j] - t) < 0.04:
-                err[i], conf[i] = imp.times[j] - t, imp.confidence[j]
-        loud = snr >= 20
-        delays[label] = float(np.median(err[loud & np.isfinite(err)])) if how in ENCODERS else 0.0
+        err, conf = _errors(imp, times, snr, how in ENCODERS)
+        delays[label] = float(np.median(err[(snr >= 20) & np.isfinite(err)])) if how in ENCODERS else 0.0
         rows.append((np.full(times.size, label), snr, conf, np.abs(err - delays[label])))
     case, snr, conf, err = (np.concatenate(c) for c in zip(*rows, strict=True))
     return Calibration(case, snr, conf, err, delays, choose_threshold(conf, err))
 
-
-__all__ = ["CASES", "Calibration", "calibrate", "choose_threshold", "encode", "fading_bounce"]

@@ -15,10 +15,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import LifterError, require, require_finite, require_positive
-from .loading import BLOCK, QUANTUM, Recording
+from .loading import QUANTUM, Recording
 
-#: the calibrated confidence threshold: ``calibration.calibrate().threshold`` (checked by the tests)
+#: the default confidence threshold: the calibrated one (``calibrate().threshold``, 0 today: every
+#: impact placed is timed well enough) but not below 0.25, where a file's own start-up (a codec's
+#: priming, a recorder starting) would pass for a bounce
 MIN_CONFIDENCE = 0.25
+#: a faint burst's 4 ms of energy stands this many spreads of the noise's above it (a codec's or
+#: an ADPCM file's own noise reaches 6.5; an impact 10 dB over white noise about 13 at 48 kHz)
+FAINT_Z = 8.0
+#: the band [Hz] in which an onset is timed and its SNR measured: where a ball's impact rings
+#: (a plate's or table's first modes) and a room's hum and hiss mostly do not
+ONSET_BAND_HZ = (600.0, 6000.0)
+#: bursts above this SNR [dB] are timed on the first difference of the raw signal
+SHARP_DB = 30.0
 
 
 @dataclass(frozen=True)
@@ -306,17 +316,48 @@ def _energy_before(e: np.ndarray, floor: np.ndarray, nb: int, gap: int) -> np.nd
     return out
 
 
+def _faint_frames(e: np.ndarray, nl: int, blk: int) -> np.ndarray:
+    """Frames whose energy over the next ``nl`` frames (4 ms) stands :data:`FAINT_Z` spreads above
+    the noise's and 2.5 times the 4 ms before it. Block by block of ``blk`` frames: the noise's
+    mean and spread from the 10 % and 30 % quantiles (a normal's spread is their gap / 0.757)."""
+    c = np.zeros(e.size + 1)
+    np.cumsum(e, out=c[1:])
+    out = np.zeros(e.size, bool)
+    n = e.size - nl + 1
+    mu = sg = None
+    for i in range(0, n, blk):
+        j = min(n, i + blk)
+        el = (c[i + nl: j + nl] - c[i:j]) / nl
+        if mu is None or el.size >= blk // 2:
+            q10, q30 = np.quantile(el, [0.1, 0.3])
+            sg = max(q30 - q10, 1e-30) / 0.757
+            mu = q30 + 0.524 * sg
+        k0 = max(0, i - nl - 2)
+        before = np.full(el.size, mu)
+        before[k0 + nl + 2 - i:] = np.maximum(mu, (c[k0 + nl: j - 2] - c[k0: j - nl - 2]) / nl)
+        out[i:j] = (el > before + FAINT_Z * sg) & (el > 2.5 * before)
+    return out
+
+
 def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings, quiet_lead: int = 0) -> np.ndarray:
-    """First frames of the accepted candidate bursts (after the start guard and the hold-off)."""
+    """First frames of the accepted candidate bursts (after the start guard and the hold-off).
+
+    Two tests: a loud burst's 0.5 ms frame stands ``threshold_db`` over the floor and ``jump_db``
+    over the 4 ms before it; a faint one's 4 ms of energy stands :data:`FAINT_Z` spreads of the
+    noise's 4 ms energies above their mean and above the 4 ms before it.
+    """
     hop = _frame_hop(settings, sample_rate)
+    dt = hop / sample_rate
     e = env.energy
-    raw = _energy_before(e, env.floor, max(2, int(round(0.004 / (hop / sample_rate)))), 2)
+    nl = max(2, int(round(0.004 / dt)))
+    raw = _energy_before(e, env.floor, nl, 2)
     # Early in the file, the sound starting after (near) silence - a codec's priming samples, a
     # recorder starting - steps out of a stretch well below the noise floor (by 5 dB: four
     # milliseconds of real noise are never that quiet): not an impact. Only in the first 0.1 s,
     # so that a recording with a noise gate keeps its later impacts.
     n_early = int(np.ceil((quiet_lead + 0.1 * sample_rate) / hop))
     early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
+    faint = _faint_frames(e, nl, max(4, int(round(settings.noise_window_s / dt))))
     np.maximum(raw, env.floor, out=raw)
     raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
     after = e.copy()  # this frame and the next
@@ -325,28 +366,36 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     cand &= after > raw
     del after, raw
     cand[:n_early] &= early_ok
-    starts = np.flatnonzero(cand & ~np.concatenate([[False], cand[:-1]]))
-    ends = np.flatnonzero(cand & ~np.concatenate([cand[1:], [False]]))
+    faint[:n_early] = False  # a faint burst in a file's first 0.1 s: its start-up, not a bounce
     guard = (quiet_lead + settings.start_guard_s * sample_rate) / hop
+    hold = settings.hold_off_s / dt
+    blocked = np.zeros(e.size + 1, bool)
+    accepted: list[int] = []
+    span = max(1, int(round(0.003 / dt)))
+    _accept(cand, guard, lambda s, t: s, lambda s, t: e[s:t + span].max(), hold, blocked, accepted)
+    # a faint burst is placed at its loudest frame in the run and 4 ms on
+    _accept(faint, guard, lambda s, t: s + int(np.argmax(e[s:t + nl])), lambda s, t: e[s:t + nl].max(), hold,
+            blocked, accepted)
+    return np.sort(np.array(accepted, dtype=np.int64))
+
+
+def _accept(cand, guard, place, strength, hold, blocked, accepted) -> None:
+    """Runs of ``cand`` from frame ``guard`` on, loudest first, each blocking ``hold`` frames after it
+    (and a fifth of that before: a pre-echo is not a bounce); appends to ``accepted``."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], cand.view(np.int8), [0]])))
+    starts, ends = edges[::2], edges[1::2] - 1
     keep = starts >= guard
     starts, ends = starts[keep], ends[keep]
     if starts.size == 0:
-        return starts
-    span = max(1, int(round(0.003 / (hop / sample_rate))))
-    strength = np.array([e[s:t + span].max() for s, t in zip(starts, ends, strict=True)])
-    order = np.argsort(-strength, kind="stable")
-    hold = settings.hold_off_s / (hop / sample_rate)
-    after_n = int(np.ceil(hold))          # frames blocked after an accepted impact
-    before_n = int(np.ceil(0.2 * hold))   # ... and a few before it (a pre-echo is not a bounce)
-    blocked = np.zeros(e.size + 1, bool)
-    accepted = []
+        return
+    frames = np.array([place(s, t) for s, t in zip(starts, ends, strict=True)])
+    order = np.argsort(-np.array([strength(s, t) for s, t in zip(starts, ends, strict=True)]), kind="stable")
+    after_n, before_n = int(np.ceil(hold)), int(np.ceil(0.2 * hold))
     for i in order:
-        s = starts[i]
-        if blocked[s]:
-            continue
-        accepted.append(s)
-        blocked[max(0, s - before_n + 1): s + after_n] = True
-    return np.sort(np.array(accepted, dtype=np.int64))
+        f = frames[i]
+        if not blocked[f]:
+            accepted.append(int(f))
+            blocked[max(0, f - before_n + 1): f + after_n] = True
 
 
 def refine_windows(frames: np.ndarray, hop: int, sample_rate: int, settings: DetectorSettings, n: int):
@@ -385,18 +434,8 @@ def _aic_onset(w: np.ndarray, k_min: int, var_floor: float = 0.0) -> float | Non
     return float(k[j] + frac)
 
 
-def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int, var_floor: float,
-                 lower: int = 0):
-    """Onset (fractional sample index), peak amplitude and SNR [dB] of the burst near ``frame``."""
-    cut = max(0, lower - w0)
-    w, w0 = w[cut:], w0 + cut
-    if w.size < 16:
-        return None
-    d = np.diff(w)
-    smooth = max(1, int(round(sample_rate / 24_000)))
-    if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
-        d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
-    rel = frame * hop - w0
+def _pick(d: np.ndarray, rel: int, hop: int, sample_rate: int, var_floor: float, clipped_rule: bool):
+    """Onset ``k`` (fractional index into ``d``) of the burst near ``rel`` and the noise rms before it."""
     lo_top = max(0, rel - hop)
     if lo_top >= d.size:
         return None
@@ -405,8 +444,7 @@ def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int
     if k is None:
         return None
     ki = int(k)
-    margin = max(1, int(round(0.0002 * sample_rate)))
-    noise = d[: max(0, ki - margin)]
+    noise = d[: max(0, ki - max(1, int(round(0.0002 * sample_rate))))]
     if noise.size < int(round(0.001 * sample_rate)):
         return None  # too little signal before the onset to say how clearly it stands out
     nrms = max(float(np.sqrt(np.mean(noise**2))), math.sqrt(var_floor), 1e-15)
@@ -414,16 +452,45 @@ def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int
     # come late. The first sample far out of the noise (5 sigma) in the 1 ms before it wins if
     # it is clearly earlier.
     j0 = max(2, ki - int(round(0.001 * sample_rate)))
-    out = np.flatnonzero(np.abs(d[j0:ki + 1]) > 5 * nrms)
-    if out.size and j0 + out[0] < k - 0.0001 * sample_rate:
+    out = np.flatnonzero(np.abs(d[j0:ki + 1]) > 5 * nrms) if clipped_rule else ()
+    if len(out) and j0 + out[0] < k - 0.0001 * sample_rate:
         k = float(j0 + out[0])
-        ki = int(k)
-    onset = w0 + k + 1.0
+    return k, nrms
+
+
+def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int, var_floor: float,
+                  sos, lower: int = 0):
+    """Onset (fractional sample index), peak amplitude and SNR [dB] of the burst near ``frame``.
+
+    The SNR is that of the signal in :data:`ONSET_BAND_HZ`; a loud burst (over :data:`SHARP_DB`)
+    is placed on the first difference (sharpest), a fainter one on the band-passed signal (the
+    difference loses some 10 dB of a 1 kHz mode to hiss).
+    """
+    from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
+    cut = max(0, lower - w0)
+    w, w0 = w[cut:], w0 + cut
+    if w.size < 16:
+        return None
+    rel = frame * hop - w0
+    y = sps.sosfilt(sos, w - w[0])
+    got = _pick(y, rel, hop, sample_rate, 0.0, False)
+    if got is None:
+        return None
+    k, nrms = got
+    snr = 20 * math.log10(max(float(np.abs(y[int(k):]).max()), 1e-15) / nrms)
+    if snr >= SHARP_DB:
+        d = np.diff(w)
+        smooth = max(1, int(round(sample_rate / 24_000)))
+        if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
+            d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
+        sharp = _pick(d, rel, hop, sample_rate, var_floor, True)
+        if sharp is not None:
+            k = sharp[0] + 1.0
+    onset = w0 + k
     i0 = int(onset) - w0
     seg = w[i0: i0 + int(0.003 * sample_rate)]
     peak = float(np.abs(seg - w[: i0 + 1].mean()).max()) if seg.size else 0.0
-    dpk = float(np.abs(d[ki:]).max()) if d[ki:].size else 0.0
-    return onset, peak, 20 * math.log10(max(dpk, 1e-15) / nrms)
+    return onset, peak, snr
 
 
 def _confidence(snr_db: float) -> float:
@@ -440,13 +507,14 @@ class OnsetRefiner:
         self.sr, self.settings, self.method = sample_rate, settings, method
         self.hop = _frame_hop(settings, sample_rate)
         self.var_floor = QUANTUM.get(subtype, 0.0) ** 2 / 6 / 64  # 1/64 of a difference of two roundings
+        self.sos = _band_sos(sample_rate, *ONSET_BAND_HZ)
         self.rows: list[tuple] = []
         self.weak: list[float] = []
         self.prev_end = quiet_lead
 
     def add(self, frame: int, a: int, w: np.ndarray) -> None:
         """The candidate at ``frame``, with the samples ``w`` from index ``a`` around it."""
-        got = _refine_onset(w, a, int(frame), self.hop, self.sr, self.var_floor, lower=self.prev_end)
+        got = _refine_onset(w, a, int(frame), self.hop, self.sr, self.var_floor, self.sos, lower=self.prev_end)
         if got is None:
             self.weak.append((int(frame) * self.hop + self.hop / 2) / self.sr)
             return
@@ -463,48 +531,3 @@ class OnsetRefiner:
         arr = np.array(self.rows, dtype=float).reshape(-1, 4)
         return Impacts(arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy(), arr[:, 3].copy(), self.sr,
                        self.method, np.array(self.weak, dtype=float))
-
-
-def onsets_from_windows(frames, windows, get, sample_rate: int, subtype: str, settings: DetectorSettings,
-                        quiet_lead: int = 0, method: str = "onset") -> Impacts:
-    """Refine every candidate frame (``get(a, b)`` returns samples a..b) into :class:`Impacts`."""
-    r = OnsetRefiner(sample_rate, subtype, settings, quiet_lead, method)
-    for f, (a, b) in zip(frames, windows, strict=True):
-        r.add(f, a, get(a, b))
-    return r.impacts()
-
-
-def detect_impacts(rec: Recording, settings: DetectorSettings = DetectorSettings()) -> Impacts:
-    """Impact onsets in ``rec`` to a fraction of a sample period (Section 2.1, Fig. 2).
-
-    Parameters
-    ----------
-    rec : Recording
-        One channel (from :func:`~lifter_lib.sound.loading.load_recording`).
-    settings : DetectorSettings
-        Thresholds, hold-off, guard and confidence.
-
-    Returns
-    -------
-    Impacts
-        Possibly empty; only onsets with confidence >= ``settings.min_confidence``.
-
-    Raises
-    ------
-    LifterError
-        Arguments of the wrong type, a band that does not fit the sample rate, fewer than 4 frames.
-    """
-    rec = _as_recording(rec)
-    settings = as_settings(settings)
-    sr = rec.sample_rate
-    b = EnvelopeBuilder(sr, 1, settings, rec.samples.size)
-    for i in range(0, rec.samples.size, BLOCK):
-        b.add(rec.samples[i:i + BLOCK, None])
-    env = envelope_from_energy(b.energy()[:, 0], sr, rec.subtype, settings)
-    lead = int(b.quiet_lead[0])
-    frames = candidate_frames(env, sr, settings, lead)
-    wins = refine_windows(frames, b.hop, sr, settings, rec.samples.size)
-    return onsets_from_windows(frames, wins, lambda a, z: rec.samples[a:z], sr, rec.subtype, settings, lead)
-
-
-__all__ = ["DetectorSettings", "Envelope", "Impacts", "detect_impacts", "envelope"]

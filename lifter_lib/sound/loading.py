@@ -523,5 +523,3 @@ def _pick_channel(data: np.ndarray, sample_rate: int, channel, channel_names, la
         return 0
     return int(np.argmax([_impact_score(data[:, i], sample_rate) for i in range(data.shape[1])]))
 
-
-__all__ = ["Recording", "load_recording"]

@@ -167,5 +167,3 @@ def read_phyphox(source, name: str | None = None) -> PhyphoxEvents:
     require(bool(np.all(np.diff(t) > 0)), f"{label}: the event times in {table!r} must increase")
     return PhyphoxEvents(t, label, table)
 
-
-__all__ = []

@@ -366,5 +366,3 @@ def compare_drift(times, ball: Ball = BALL_IN_AIR) -> DriftComparison:
     _, s, ci = _line(k, obs)
     return DriftComparison(obs, s, ci, tuple(models), sp)
 
-
-__all__ = ["DriftComparison", "Restitution", "compare_drift", "fit_log_intervals", "restitution"]

@@ -202,5 +202,3 @@ def _potentiometer(plate_position, n: int, lo: float, hi: float, rng) -> np.ndar
     require(p.shape == (n,), f"plate_position must have one sample per audio sample ({n}), got {p.shape}")
     return np.clip(-0.9 + 1.8 * (p - lo) / (hi - lo) + 0.002 * rng.standard_normal(n), -1.0, 1.0)
 
-
-__all__ = ["PlateSound", "drop_impacts", "render"]

@@ -15,14 +15,17 @@ import numpy as np
 from .. import sound as A
 from ..errors import LifterError
 from ..plots.live import new_figure
+from ..sound.analysis import Analysis
+from ..sound.detection import Impacts, envelope
+from ..sound.loading import Recording
 from . import LiveApp, show, slider
 
 #: what the upload button accepts: recordings (soundfile or FFmpeg) and phyphox exports
 UPLOAD_ACCEPT = ".wav,.flac,.aif,.aiff,.ogg,.oga,.opus,.mp3,.m4a,.mp4,.aac,.webm,.weba,.xlsx,.csv,.zip"
 
 
-def summary(a: A.Analysis) -> str:
-    """A few lines of text for an :class:`~lifter_lib.sound.Analysis`.
+def summary(a: Analysis) -> str:
+    """A few lines of text for an :class:`~lifter_lib.sound.analysis.Analysis`.
 
     Parameters
     ----------
@@ -176,7 +179,7 @@ def upload_app(default_path: str = ""):
     return W.VBox([W.HBox([up, chan]), W.HBox([path, go]), out])
 
 
-def _detector_lines(rec: A.Recording, imp: A.Impacts, truth=None) -> list[str]:
+def _detector_lines(rec: Recording, imp: Impacts, truth=None) -> list[str]:
     """Summary of one detection: how many impacts, missed and extra ones (with ``truth``), and e."""
     truth = None if truth is None else np.asarray(truth, dtype=float)
     line = f"{len(imp)} impacts detected"
@@ -199,7 +202,7 @@ def _detector_lines(rec: A.Recording, imp: A.Impacts, truth=None) -> list[str]:
     return lines
 
 
-def detector_explorer(rec: A.Recording, truth=None, *, detect=None) -> LiveApp:
+def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
     """Sliders for the threshold, the hold-off and the jump: see missed and doubled bounces, and e.
 
     Parameters
@@ -223,7 +226,7 @@ def detector_explorer(rec: A.Recording, truth=None, *, detect=None) -> LiveApp:
     def compute(threshold_db, hold_off_ms, jump_db):
         s = A.DetectorSettings(threshold_db=threshold_db, hold_off_s=hold_off_ms / 1000, jump_db=jump_db)
         imp = detect(rec, s)
-        return {"impacts": imp, "envelope": A.envelope(rec, s), "hold_off_s": s.hold_off_s,
+        return {"impacts": imp, "envelope": envelope(rec, s), "hold_off_s": s.hold_off_s,
                 "lines": _detector_lines(rec, imp, truth)}
 
     controls = {
@@ -234,5 +237,3 @@ def detector_explorer(rec: A.Recording, truth=None, *, detect=None) -> LiveApp:
     return LiveApp(compute, DetectorView(new_figure((9, 5)), rec, truth), controls,
                    failure="Cannot detect", user_code=user)
 
-
-__all__ = ["analyze_and_show", "detector_explorer", "summary", "upload_app"]

@@ -209,5 +209,3 @@ def record_app(duration_s: float = 4.0):
     out = W.Output()
     return W.VBox([Recorder(duration_s, output=out), out])
 
-
-__all__ = ["record_app"]
