@@ -25,6 +25,7 @@ from .detection import (
     OnsetRefiner,
     _as_recording,
     as_settings,
+    band_windows,
     candidate_frames,
     envelope_from_energy,
     refine_windows,
@@ -233,8 +234,9 @@ def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
     memory, or reading the source again block by block and keeping only the last block's tail."""
     if data is not None:
         for c, (fs, ws) in enumerate(zip(frames, wins, strict=True)):
-            for f, (a, z) in zip(fs, ws, strict=True):
-                refiners[c].add(f, a, data[a:z, c])
+            x = np.ascontiguousarray(data[:, c])
+            for f, (a, z), y in zip(fs, ws, band_windows(refiners[c].sos, x, ws), strict=True):
+                refiners[c].add(f, a, x[a:z], y)
         return
     todo = sorted((a, z, c, int(f)) for c, (fs, ws) in enumerate(zip(frames, wins, strict=True))
                   for f, (a, z) in zip(fs, ws, strict=True))

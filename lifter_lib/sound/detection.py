@@ -27,7 +27,8 @@ FAINT_Z = 8.0
 #: the band [Hz] in which an onset is timed and its SNR measured: where a ball's impact rings
 #: (a plate's or table's first modes) and a room's hum and hiss mostly do not
 ONSET_BAND_HZ = (600.0, 6000.0)
-#: bursts above this SNR [dB] are timed on the first difference of the raw signal
+#: bursts above this SNR [dB] (and 6 dB more over the window's start) are timed on the first
+#: difference of the raw signal
 SHARP_DB = 30.0
 
 
@@ -318,23 +319,23 @@ def _energy_before(e: np.ndarray, floor: np.ndarray, nb: int, gap: int) -> np.nd
 
 def _faint_frames(e: np.ndarray, nl: int, blk: int) -> np.ndarray:
     """Frames whose energy over the next ``nl`` frames (4 ms) stands :data:`FAINT_Z` spreads above
-    the noise's and 2.5 times the 4 ms before it. Block by block of ``blk`` frames: the noise's
-    mean and spread from the 10 % and 30 % quantiles (a normal's spread is their gap / 0.757)."""
+    the noise's and 2.5 times the 4 ms before it. The noise's mean and spread per block of ``blk``
+    frames, from the 10 % and 30 % quantiles (a normal's spread is their gap / 0.757)."""
     c = np.zeros(e.size + 1)
     np.cumsum(e, out=c[1:])
-    out = np.zeros(e.size, bool)
     n = e.size - nl + 1
-    mu = sg = None
-    for i in range(0, n, blk):
-        j = min(n, i + blk)
+    out = np.zeros(e.size, bool)
+    for i in range(0, n, 64 * blk):  # 64 blocks at a time: few temporaries for an hour of frames
+        j = min(n, i + 64 * blk)
         el = (c[i + nl: j + nl] - c[i:j]) / nl
-        if mu is None or el.size >= blk // 2:
-            q10, q30 = np.quantile(el, [0.1, 0.3])
-            sg = max(q30 - q10, 1e-30) / 0.757
-            mu = q30 + 0.524 * sg
-        k0 = max(0, i - nl - 2)
-        before = np.full(el.size, mu)
-        before[k0 + nl + 2 - i:] = np.maximum(mu, (c[k0 + nl: j - 2] - c[k0: j - nl - 2]) / nl)
+        nb = max(1, el.size // blk)
+        q10, q30 = np.quantile(el[: nb * blk].reshape(nb, -1), [0.1, 0.3], axis=1)
+        sg = np.maximum(q30 - q10, 1e-30) / 0.757
+        idx = np.minimum(np.arange(el.size) // blk, nb - 1)
+        mu, sg = (q30 + 0.524 * sg)[idx], sg[idx]
+        before = mu.copy()
+        k0 = max(i, nl + 2)
+        np.maximum(mu[k0 - i:], (c[k0 - 2: j - 2] - c[k0 - nl - 2: j - nl - 2]) / nl, out=before[k0 - i:])
         out[i:j] = (el > before + FAINT_Z * sg) & (el > 2.5 * before)
     return out
 
@@ -409,22 +410,24 @@ def refine_windows(frames: np.ndarray, hop: int, sample_rate: int, settings: Det
 def _aic_onset(w: np.ndarray, k_min: int, var_floor: float = 0.0) -> float | None:
     """Change-point of variance in ``w`` where the variance rises (Akaike picker), at k >= k_min."""
     n = w.size
-    if n < 8:
+    k0 = max(2, k_min)
+    if n < 8 or k0 >= n - 2:
         return None
     c1 = np.cumsum(w)
     c2 = np.cumsum(w * w)
-    k = np.arange(2, n - 2)
-    m1 = c1[k - 1] / k
-    v1 = c2[k - 1] / k - m1 * m1
+    k = np.arange(k0, n - 2)
+    a1, a2 = c1[k0 - 1: n - 3], c2[k0 - 1: n - 3]
+    m1 = a1 / k
+    v1 = a2 / k - m1 * m1
     n2 = n - k
-    m2 = (c1[-1] - c1[k - 1]) / n2
-    v2 = (c2[-1] - c2[k - 1]) / n2 - m2 * m2
+    m2 = (c1[-1] - a1) / n2
+    v2 = (c2[-1] - a2) / n2 - m2 * m2
     tiny = max(1e-30 + 1e-12 * v2.max(), var_floor)
     aic = k * np.log(np.maximum(v1, tiny)) + n2 * np.log(np.maximum(v2, tiny))
-    aic[(k < k_min) | (v2 <= v1)] = np.inf
-    if not np.isfinite(aic).any():
-        return None
+    aic[v2 <= v1] = np.inf
     j = int(np.argmin(aic))
+    if not np.isfinite(aic[j]):
+        return None
     frac = 0.0
     if 0 < j < aic.size - 1 and np.isfinite(aic[j - 1]) and np.isfinite(aic[j + 1]):
         a, b, c = aic[j - 1], aic[j], aic[j + 1]
@@ -459,38 +462,63 @@ def _pick(d: np.ndarray, rel: int, hop: int, sample_rate: int, var_floor: float,
 
 
 def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int, var_floor: float,
-                  sos, lower: int = 0):
+                  y: np.ndarray, lower: int = 0):
     """Onset (fractional sample index), peak amplitude and SNR [dB] of the burst near ``frame``.
 
-    The SNR is that of the signal in :data:`ONSET_BAND_HZ`; a loud burst (over :data:`SHARP_DB`)
-    is placed on the first difference (sharpest), a fainter one on the band-passed signal (the
-    difference loses some 10 dB of a 1 kHz mode to hiss).
+    The SNR is that of the signal in :data:`ONSET_BAND_HZ`; a clearly loud burst (its peak over the
+    window's first ms, :data:`SHARP_DB` + 6) is placed on the first difference (sharpest), a fainter
+    one on the band-passed signal (the difference loses some 10 dB of a 1 kHz mode to hiss); ``y`` is :func:`band_windows` of ``w``.
     """
-    from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
     cut = max(0, lower - w0)
-    w, w0 = w[cut:], w0 + cut
+    w, y, w0 = w[cut:], y[cut:], w0 + cut
     if w.size < 16:
         return None
     rel = frame * hop - w0
-    y = sps.sosfilt(sos, w - w[0])
-    got = _pick(y, rel, hop, sample_rate, 0.0, False)
-    if got is None:
-        return None
-    k, nrms = got
-    snr = 20 * math.log10(max(float(np.abs(y[int(k):]).max()), 1e-15) / nrms)
-    if snr >= SHARP_DB:
-        d = np.diff(w)
+    k = None
+    if _db(np.abs(y[max(0, rel - hop):]).max(), y[: max(16, rel - int(0.002 * sample_rate))]) >= SHARP_DB + 6:
+        d = np.diff(w)  # clearly loud: straight to the first difference
         smooth = max(1, int(round(sample_rate / 24_000)))
         if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
             d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
         sharp = _pick(d, rel, hop, sample_rate, var_floor, True)
         if sharp is not None:
             k = sharp[0] + 1.0
+    if k is None:
+        got = _pick(y, rel, hop, sample_rate, 0.0, False)
+        if got is None:
+            return None
+        k = got[0]
+    snr = _db(np.abs(y[int(k):]).max(), y[: max(1, int(k) - max(1, int(round(0.0002 * sample_rate))))])
     onset = w0 + k
     i0 = int(onset) - w0
     seg = w[i0: i0 + int(0.003 * sample_rate)]
     peak = float(np.abs(seg - w[: i0 + 1].mean()).max()) if seg.size else 0.0
     return onset, peak, snr
+
+
+def _db(peak: float, noise: np.ndarray) -> float:
+    """``peak`` over the rms of ``noise`` [dB]."""
+    return 20 * math.log10(max(float(peak), 1e-15) / max(float(np.sqrt(np.mean(noise**2))), 1e-15))
+
+
+def band_windows(sos, x: np.ndarray, wins) -> list:
+    """``x[a:z]`` in :data:`ONSET_BAND_HZ` for every window ``(a, z)``, each filtered from its first
+    sample on; the windows of the commonest length in one call."""
+    from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
+    if not len(wins):
+        return []
+    lens = np.array([z - a for a, z in wins])
+    n = int(np.bincount(lens).argmax())
+    same = np.flatnonzero(lens == n)
+    out = [None] * len(wins)
+    if same.size:
+        w = x[np.array([wins[i][0] for i in same])[:, None] + np.arange(n)]
+        for i, y in zip(same, sps.sosfilt(sos, w - w[:, :1], axis=1), strict=True):
+            out[i] = y
+    for i in np.flatnonzero(lens != n):
+        a, z = wins[i]
+        out[i] = sps.sosfilt(sos, x[a:z] - x[a])
+    return out
 
 
 def _confidence(snr_db: float) -> float:
@@ -512,9 +540,11 @@ class OnsetRefiner:
         self.weak: list[float] = []
         self.prev_end = quiet_lead
 
-    def add(self, frame: int, a: int, w: np.ndarray) -> None:
-        """The candidate at ``frame``, with the samples ``w`` from index ``a`` around it."""
-        got = _refine_onset(w, a, int(frame), self.hop, self.sr, self.var_floor, self.sos, lower=self.prev_end)
+    def add(self, frame: int, a: int, w: np.ndarray, y: np.ndarray | None = None) -> None:
+        """The candidate at ``frame``, with the samples ``w`` from index ``a`` around it (and ``y``,
+        their :func:`band_windows`, if already made)."""
+        y = band_windows(self.sos, w, [(0, w.size)])[0] if y is None else y
+        got = _refine_onset(w, a, int(frame), self.hop, self.sr, self.var_floor, y, lower=self.prev_end)
         if got is None:
             self.weak.append((int(frame) * self.hop + self.hop / 2) / self.sr)
             return
