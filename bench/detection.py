@@ -175,12 +175,12 @@ def thirty_minutes(segment_s: float, kind: str) -> dict:
 def calibration_table() -> dict:
     """The confidence against timing error, by band and by case, and the threshold."""
     from lifter_lib.sound import calibration as C
-    from lifter_lib.sound import detection
 
-    cal = C.calibrate()
+    cal = A.calibrate()
+    default = A.DetectorSettings().min_confidence
     placed = np.isfinite(cal.confidence)
     print(f"calibration: {placed.sum()} of {cal.confidence.size} true impacts placed in {len(C.CASES)} cases "
-          f"(SNR {cal.snr_db.max():.0f} dB down to {cal.snr_db.min():.0f} dB; impacts below about 13 dB are not heard)")
+          f"(SNR {cal.snr_db.max():.0f} dB down to {cal.snr_db.min():.0f} dB; impacts below about 10 dB are not found)")
     print(f"  {'confidence':>12s} {'impacts':>7s} {'within 0.5 ms':>13s} {'median err [ms]':>15s} {'largest [ms]':>12s}")
     bands = []
     for lo in np.arange(0.0, 1.0, 0.1):
@@ -199,8 +199,8 @@ def calibration_table() -> dict:
     kept = placed & (cal.confidence >= cal.threshold)
     share = float(np.mean(cal.error_s[kept] <= C.TOLERANCE_S))
     print(f"  threshold: {cal.threshold:g} (the lowest confidence above which >= 95 % lie within 0.5 ms: "
-          f"{100 * share:.1f} % of {kept.sum()}); the detector's default is {detection.MIN_CONFIDENCE:g}")
-    return {"threshold": cal.threshold, "default": detection.MIN_CONFIDENCE, "share_kept_within_0_5_ms": share,
+          f"{100 * share:.1f} % of {kept.sum()}); the detector's default is {default:g} (not below 0.25: a file's start-up would pass for a bounce)")
+    return {"threshold": cal.threshold, "default": default, "share_kept_within_0_5_ms": share,
             "bands": bands}
 
 

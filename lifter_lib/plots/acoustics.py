@@ -56,17 +56,7 @@ def plot_signal(rec, impacts=None, truth=None, ax=None, title=None):
 
 
 class DetectorView(View):
-    """What the detector sees and finds (Chapter 4's slider view), in two panels.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure to draw on.
-    rec : lifter_lib.sound.loading.Recording
-        The recording whose signal is drawn.
-    truth : array_like, optional
-        True impact times [s].
-    """
+    """What the detector sees and finds (Chapter 4's slider view), in two panels."""
 
     def __init__(self, fig, rec, truth=None):
         super().__init__(fig)
@@ -232,17 +222,7 @@ def plot_drift(comparison, ax=None):
 
 
 def plot_analysis(a):
-    """The CLI's and the widgets' figure: signal (or envelope, or events), intervals and heights.
-
-    Parameters
-    ----------
-    a : lifter_lib.sound.analysis.Analysis
-        The analysis of one recording.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
+    """The CLI's and the widgets' figure: signal (or envelope, or events), intervals and heights."""
     fig = plt.figure(figsize=(10, 6), layout="constrained")
     gs = fig.add_gridspec(2, 2)
     top = fig.add_subplot(gs[0, :])

@@ -74,25 +74,7 @@ class SourceInfo:
 
 @dataclass(frozen=True)
 class Analysis:
-    """Everything :func:`analyze` finds in one recording or event list.
-
-    Attributes
-    ----------
-    info : SourceInfo
-        Where it came from.
-    impacts : Impacts
-        Every impact detected in the channel analysed (or the event times).
-    restitution : Restitution or None
-        None unless ``status == "ok"``.
-    message : str
-        Why there is no e (empty when there is one).
-    status : str
-        ``"ok"``, ``"few-impacts"`` or ``"not-bouncing"``.
-    recording, envelope : Recording or None, Envelope or None
-        The analysed channel (kept for recordings up to :data:`KEEP_S`) and its envelope.
-    notes : tuple of str
-        Things worth knowing (a codec delay, bursts too faint to time).
-    """
+    """Everything :func:`analyze` finds in one recording or event list."""
 
     info: SourceInfo
     impacts: Impacts
@@ -109,13 +91,7 @@ class Analysis:
         return self.status == "ok"
 
     def as_dict(self) -> dict:
-        """A JSON-ready summary (non-finite numbers become None).
-
-        Returns
-        -------
-        dict
-            The source, status, impacts, faint bursts, e with and without drag, heights, notes.
-        """
+        """A JSON-ready summary (non-finite numbers become None)."""
         imp, info = self.impacts, self.info
         d = {"file": info.name, "kind": info.kind, "sample_rate": info.sample_rate, "channel": info.channel,
              "n_channels": info.n_channels, "duration_s": _num(info.duration_s), "codec": info.codec,

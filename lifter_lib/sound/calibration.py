@@ -47,28 +47,7 @@ ENCODERS = {"aac": ("ipod", "aac", "fltp", "m4a"), "mp3": ("mp3", "libmp3lame", 
 
 
 def fading_bounce(sample_rate: int, snr_db=(40.0, 3.0), n: int = 12, seed: int = 0, clip=None, hum=0.0):
-    """A bounce of ``n`` impacts whose peak SNR falls linearly from ``snr_db[0]`` to ``snr_db[1]``.
-
-    Parameters
-    ----------
-    sample_rate : int
-        [Hz].
-    snr_db : (float, float)
-        SNR of the first and the last impact [dB].
-    n : int
-        Impacts; the intervals shrink by 0.8 each (e = 0.8 by construction).
-    seed : int
-        Of the noise and the impacts' random phases.
-    clip, hum : float or None, float
-        Clip level and mains hum amplitude [full scale 1].
-
-    Returns
-    -------
-    x : ndarray
-        The samples (full scale 1).
-    times, snr : ndarray
-        The true impact times [s] and each impact's SNR [dB]: its peak over the noise rms.
-    """
+    """A bounce of ``n`` impacts whose peak SNR falls linearly from ``snr_db[0]`` to ``snr_db[1]``."""
     T = 0.42 * 0.8 ** np.arange(n - 1)                      # intervals shrinking like a bounce (e = 0.8)
     times = 0.3 + np.concatenate([[0.0], np.cumsum(T)])
     snr = np.linspace(snr_db[0], snr_db[1], n)
@@ -79,23 +58,7 @@ def fading_bounce(sample_rate: int, snr_db=(40.0, 3.0), n: int = 12, seed: int =
 
 
 def encode(x: np.ndarray, sample_rate: int, how: str) -> tuple[bytes, str]:
-    """``x`` written as ``how``: a WAV of that soundfile subtype, or encoded with a codec of :data:`ENCODERS`.
-
-    Parameters
-    ----------
-    x : ndarray
-        Mono samples [full scale 1].
-    sample_rate : int
-        [Hz].
-    how : str
-        A soundfile subtype (``"PCM_16"``, ...) or ``"aac"``, ``"mp3"``, ``"opus"``, ``"vorbis"``,
-        ``"mp2"``, ``"ac3"``.
-
-    Returns
-    -------
-    bytes, str
-        The file's bytes and its suffix.
-    """
+    """``x`` written as ``how``: a WAV of that soundfile subtype, or encoded with a codec of :data:`ENCODERS`."""
     if how not in ENCODERS or how == "vorbis":  # libsndfile writes Ogg Vorbis (FFmpeg's encoder: stereo only)
         import soundfile as sf
 
@@ -127,22 +90,7 @@ def encode(x: np.ndarray, sample_rate: int, how: str) -> tuple[bytes, str]:
 
 @dataclass(frozen=True)
 class Calibration:
-    """Every impact of the calibration: its case, true SNR, confidence and timing error.
-
-    Attributes
-    ----------
-    case : ndarray of str
-        The case's label, one per true impact.
-    snr_db, confidence, error_s : ndarray
-        True SNR [dB]; the detector's confidence (NaN: not placed); |timing error| [s] after the
-        codec's constant delay (inf: not placed).
-    delay_s : dict
-        The constant delay taken off each case [s].
-    threshold : float
-        :func:`choose_threshold` of these impacts.
-    tolerance_s : float
-        "Timed well": within this of the truth [s].
-    """
+    """Every impact of the calibration: its case, true SNR, confidence and timing error."""
 
     case: np.ndarray
     snr_db: np.ndarray
@@ -156,21 +104,7 @@ class Calibration:
 def choose_threshold(confidence, error_s, tolerance_s: float = TOLERANCE_S, share: float = SHARE,
                      grid=GRID) -> float:
     """The lowest confidence on ``grid`` above which at least ``share`` of the placed impacts lie
-    within ``tolerance_s`` (1.0 if none does).
-
-    Parameters
-    ----------
-    confidence, error_s : array_like
-        Of each impact (NaN confidence: not placed, left out); |timing error| [s].
-    tolerance_s, share : float
-        "Timed well", and the share of kept impacts that must be.
-    grid : array_like
-        The thresholds tried, increasing.
-
-    Returns
-    -------
-    float
-    """
+    within ``tolerance_s`` (1.0 if none does)."""
     c, err = np.asarray(confidence, float), np.asarray(error_s, float)
     placed = np.isfinite(c)
     c, err = c[placed], err[placed]

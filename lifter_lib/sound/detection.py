@@ -27,9 +27,8 @@ FAINT_Z = 8.0
 #: the band [Hz] in which an onset is timed and its SNR measured: where a ball's impact rings
 #: (a plate's or table's first modes) and a room's hum and hiss mostly do not
 ONSET_BAND_HZ = (600.0, 6000.0)
-#: bursts above this SNR [dB] (and 6 dB more over the window's start) are timed on the first
-#: difference of the raw signal
-SHARP_DB = 30.0
+#: a burst whose first difference stands this far out of the noise's [dB] is timed on it
+SHARP_DB = 18.0
 
 
 @dataclass(frozen=True)
@@ -101,25 +100,7 @@ class DetectorSettings:
 
 @dataclass(frozen=True)
 class Impacts:
-    """Detected impacts: the collision times that the peaks of Fig. 2 mark.
-
-    Attributes
-    ----------
-    times : ndarray
-        Onset times [s] from the start of the recording, increasing.
-    amplitudes : ndarray
-        Peak amplitude of each burst [full scale 1] (NaN for event times).
-    confidence : ndarray
-        Of each onset, in [0, 1] (NaN for event times).
-    snr_db : ndarray
-        The onset's signal-to-noise ratio [dB] (the fixed-hop detector: its energy rise).
-    sample_rate : int
-        Of the recording [Hz] (0 for event times).
-    method : str
-        ``"onset"``, ``"phyphox"``, ``"fixed-hop"`` or ``"event times"``.
-    weak_times : ndarray
-        Times [s] of bursts found but not reported (onset not placed, or confidence too low).
-    """
+    """Detected impacts: the collision times that the peaks of Fig. 2 mark."""
 
     times: np.ndarray
     amplitudes: np.ndarray
@@ -140,19 +121,7 @@ class Impacts:
 
 @dataclass(frozen=True)
 class Envelope:
-    """The band-limited energy envelope the candidates are found on (for plots).
-
-    Attributes
-    ----------
-    energy : ndarray
-        Mean square of the band-passed signal in each frame [full scale 1, squared].
-    floor : ndarray
-        The noise floor under it (float32: it varies slowly) [full scale 1, squared].
-    threshold : ndarray
-        The level a candidate must exceed (float32) [full scale 1, squared].
-    frame_s : float
-        Length of a frame [s]; :attr:`times` are the frames' centres.
-    """
+    """The band-limited energy envelope the candidates are found on (for plots)."""
 
     energy: np.ndarray
     floor: np.ndarray
@@ -260,25 +229,7 @@ def envelope_from_energy(e: np.ndarray, sample_rate: int, subtype: str, settings
 
 
 def envelope(rec: Recording, settings: DetectorSettings = DetectorSettings()) -> Envelope:
-    """Band-limited energy per frame of ``rec``, its noise floor and the detection threshold.
-
-    Parameters
-    ----------
-    rec : Recording
-        The recording.
-    settings : DetectorSettings
-        Band, frame length, floor and threshold settings.
-
-    Returns
-    -------
-    Envelope
-        One value per ``settings.frame_s`` frame.
-
-    Raises
-    ------
-    LifterError
-        Arguments of the wrong type, a band that does not fit the sample rate, fewer than 4 frames.
-    """
+    """Band-limited energy per frame of ``rec``, its noise floor and the detection threshold."""
     rec = _as_recording(rec)
     settings = as_settings(settings)
     b = EnvelopeBuilder(rec.sample_rate, 1, settings, rec.samples.size)
@@ -341,12 +292,8 @@ def _faint_frames(e: np.ndarray, nl: int, blk: int) -> np.ndarray:
 
 
 def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings, quiet_lead: int = 0) -> np.ndarray:
-    """First frames of the accepted candidate bursts (after the start guard and the hold-off).
-
-    Two tests: a loud burst's 0.5 ms frame stands ``threshold_db`` over the floor and ``jump_db``
-    over the 4 ms before it; a faint one's 4 ms of energy stands :data:`FAINT_Z` spreads of the
-    noise's 4 ms energies above their mean and above the 4 ms before it.
-    """
+    """First frames of the accepted candidate bursts (after the start guard and the hold-off): a loud
+    one's 0.5 ms frame over the floor and the 4 ms before it, or a faint one's 4 ms (:func:`_faint_frames`)."""
     hop = _frame_hop(settings, sample_rate)
     dt = hop / sample_rate
     e = env.energy
@@ -463,27 +410,22 @@ def _pick(d: np.ndarray, rel: int, hop: int, sample_rate: int, var_floor: float,
 
 def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int, var_floor: float,
                   y: np.ndarray, lower: int = 0):
-    """Onset (fractional sample index), peak amplitude and SNR [dB] of the burst near ``frame``.
-
-    The SNR is that of the signal in :data:`ONSET_BAND_HZ`; a clearly loud burst (its peak over the
-    window's first ms, :data:`SHARP_DB` + 6) is placed on the first difference (sharpest), a fainter
-    one on the band-passed signal (the difference loses some 10 dB of a 1 kHz mode to hiss); ``y`` is :func:`band_windows` of ``w``.
-    """
+    """Onset (fractional sample index), peak amplitude and SNR [dB] (in :data:`ONSET_BAND_HZ`) of the
+    burst near ``frame``: a loud one timed on the first difference (sharpest), a fainter one
+    on the band-passed ``y`` (the difference loses some 10 dB of a 1 kHz mode to hiss)."""
     cut = max(0, lower - w0)
     w, y, w0 = w[cut:], y[cut:], w0 + cut
     if w.size < 16:
         return None
     rel = frame * hop - w0
-    k = None
-    if _db(np.abs(y[max(0, rel - hop):]).max(), y[: max(16, rel - int(0.002 * sample_rate))]) >= SHARP_DB + 6:
-        d = np.diff(w)  # clearly loud: straight to the first difference
-        smooth = max(1, int(round(sample_rate / 24_000)))
-        if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
-            d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
-        sharp = _pick(d, rel, hop, sample_rate, var_floor, True)
-        if sharp is not None:
-            k = sharp[0] + 1.0
-    if k is None:
+    d = np.diff(w)
+    smooth = max(1, int(round(sample_rate / 24_000)))
+    if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
+        d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
+    got = _pick(d, rel, hop, sample_rate, var_floor, True)
+    if got is not None and _db(np.abs(d[int(got[0]):]).max(), got[1]) >= SHARP_DB:
+        k = got[0] + 1.0
+    else:
         got = _pick(y, rel, hop, sample_rate, 0.0, False)
         if got is None:
             return None
@@ -496,9 +438,10 @@ def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int
     return onset, peak, snr
 
 
-def _db(peak: float, noise: np.ndarray) -> float:
-    """``peak`` over the rms of ``noise`` [dB]."""
-    return 20 * math.log10(max(float(peak), 1e-15) / max(float(np.sqrt(np.mean(noise**2))), 1e-15))
+def _db(peak: float, noise) -> float:
+    """``peak`` over ``noise`` (an rms, or samples whose rms is taken) [dB]."""
+    rms = noise if np.isscalar(noise) else float(np.sqrt(np.mean(noise**2)))
+    return 20 * math.log10(max(float(peak), 1e-15) / max(rms, 1e-15))
 
 
 def band_windows(sos, x: np.ndarray, wins) -> list:

@@ -42,31 +42,7 @@ _CHANNEL_NAMES = {"left": 0, "right": 1}
 
 @dataclass(frozen=True)
 class Recording:
-    """One channel of audio as float64 samples (full scale 1): the microphone of Section 2.1.
-
-    Attributes
-    ----------
-    samples : ndarray
-        The samples, shape ``(n,)`` [full scale 1].
-    sample_rate : int
-        Samples per second [Hz], :data:`MIN_RATE` to :data:`MAX_RATE`.
-    channel : int
-        Which channel of the source this is (0 = first).
-    n_channels : int
-        How many channels the source had.
-    name : str
-        File name (or ``"array"``, ...), used in messages.
-    subtype : str
-        The encoding (``"PCM_16"``, ``"float64"``, ...); it sets the detector's quantisation floor.
-    codec : str
-        The codec the samples were decoded from (``"pcm"`` for raw samples).
-
-    Raises
-    ------
-    LifterError
-        When ``samples`` is not a 1-D array of finite numbers, ``sample_rate`` is out of range
-        or ``channel`` is not in ``[0, n_channels)``.
-    """
+    """One channel of audio as float64 samples (full scale 1): the microphone of Section 2.1."""
 
     samples: np.ndarray
     sample_rate: int
@@ -121,7 +97,6 @@ class AudioSource:
     frames: int | None
     subtype: str
     codec: str
-    decoder: str
     layout: str = ""
 
     def blocks(self, size: int | None = None) -> Iterator[np.ndarray]:
@@ -141,7 +116,7 @@ class _ArraySource(AudioSource):
     def __init__(self, data: np.ndarray, sample_rate: int, name: str, subtype: str):
         self.data, self.sample_rate, self.name, self.subtype = data, sample_rate, name, subtype
         self.n_channels, self.frames = data.shape[1], data.shape[0]
-        self.codec, self.decoder = "pcm", "array"
+        self.codec = "pcm"
 
     def _blocks(self, size: int) -> Iterator[np.ndarray]:
         for i in range(0, self.frames, size):
@@ -152,7 +127,7 @@ class _SoundfileSource(AudioSource):
     def __init__(self, opener, name: str):
         import soundfile as sf
 
-        self._opener, self.name, self.decoder = opener, name, "soundfile"
+        self._opener, self.name = opener, name
         try:
             with quiet_stderr(), sf.SoundFile(opener()) as f:
                 self.sample_rate, self.n_channels = int(f.samplerate), int(f.channels)
@@ -183,7 +158,7 @@ class _SoundfileSource(AudioSource):
 
 class _PyAVSource(AudioSource):
     def __init__(self, opener, name: str):
-        self._opener, self.name, self.decoder = opener, name, "pyav"
+        self._opener, self.name = opener, name
         av = _import_av()
         try:
             with quiet_stderr(), av.open(opener(), mode="r") as c:
@@ -314,7 +289,7 @@ def _wav_declared_frames(head: bytes, total_size: int):
 
 
 def _file_source(opener, head: bytes, total: int, label: str) -> AudioSource:
-    """Try soundfile, then PyAV; one line naming both reasons when neither can read it."""
+    """Try soundfile, then PyAV (or the other way round); one line when neither can read it."""
     declared = _wav_declared_frames(head, total)
     if declared is not None and declared[1]:
         raise LifterError(f"{label} is truncated: its header declares {declared[0]} frames but the data stop early")
@@ -322,12 +297,9 @@ def _file_source(opener, head: bytes, total: int, label: str) -> AudioSource:
     # FFmpeg removes and libsndfile does not (every time would come 6.5 ms late)
     first_ffmpeg = _sniff_container(head) or (head[:4] == b"OggS" and b"OpusHead" in head[:200])
     decoders = (_PyAVSource, _SoundfileSource) if first_ffmpeg else (_SoundfileSource, _PyAVSource)
-    reasons = []
     for dec in decoders:
-        try:
+        with contextlib.suppress(_Unreadable):
             return dec(opener, label)
-        except _Unreadable as exc:
-            reasons.append(f"{'soundfile' if dec is _SoundfileSource else 'FFmpeg'}: {exc}")
     raise LifterError(f"{label} is not a recording the course can read: no WAV, FLAC, OGG, MP3, M4A or WebM "
                       "audio was found in it (a damaged file, or not a sound file?)")
 

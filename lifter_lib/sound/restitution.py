@@ -35,30 +35,7 @@ MAX_FIRST_INTERVAL_S = 2.0
 
 @dataclass(frozen=True)
 class Restitution:
-    """What the intervals between impacts say about e and the heights (made by :func:`restitution`).
-
-    Attributes
-    ----------
-    intervals, ratios : ndarray
-        T(k) between impacts k and k+1 of the run used [s], and T(k+1)/T(k) (e without drag).
-    estimate, ci95 : float, tuple of float
-        e from the regression log T(k) = a + k log e (:func:`fit_log_intervals`), its 95 % interval.
-    heights_m, drop_height_m : ndarray, float
-        Apex of each flight without drag, g T(k)^2 / 8, and the height of release [m].
-    drag_corrected, drag_ci95 : float, tuple of float
-        e with air drag (the geometric mean of the bounces' launch over landing speeds) and its
-        95 % interval (a t-interval on the mean of log e per bounce).
-    drag_ratios, drag_heights_m : ndarray
-        The e of each bounce and the apex of each flight [m], with drag.
-    drag_drop_height_m : float
-        Height of release with drag [m].
-    n_used, first : int
-        How many impacts were used (one decaying run) and the index of the first.
-    ball : Ball
-        The ball of the drag correction.
-    launch_speeds, landing_speeds : ndarray
-        Launch and landing speed of each flight, with drag [m/s].
-    """
+    """What the intervals between impacts say about e and the heights (made by :func:`restitution`)."""
 
     intervals: np.ndarray
     ratios: np.ndarray
@@ -89,29 +66,7 @@ def _t_quantile(dof: int) -> float:
 
 
 def fit_log_intervals(intervals) -> tuple[float, tuple[float, float]]:
-    """e and its 95 % interval from the least-squares line log T(k) = a + k log e (Section 2.1).
-
-    Parameters
-    ----------
-    intervals : array_like
-        T(0), T(1), ... [s], positive, at least 3.
-
-    Returns
-    -------
-    (float, (float, float))
-        e = exp(slope) and exp(slope -/+ t(0.975, n-2) * its standard error).
-
-    Raises
-    ------
-    LifterError
-        When fewer than 3 intervals are given.
-
-    Examples
-    --------
-    >>> e, (lo, hi) = fit_log_intervals([0.4, 0.26, 0.169])
-    >>> round(e, 3)
-    0.65
-    """
+    """e and its 95 % interval from the least-squares line log T(k) = a + k log e (Section 2.1)."""
     T = np.asarray(intervals, dtype=float)
     require(T.ndim == 1 and T.size >= 3,
             f"a 95 % interval for e needs at least 3 intervals (4 impacts), got {T.size}")
@@ -303,21 +258,7 @@ class DriftModel:
 
 @dataclass(frozen=True)
 class DriftComparison:
-    """Observed interval ratios against those each explanation predicts (by :func:`compare_drift`).
-
-    Attributes
-    ----------
-    observed : ndarray
-        The observed interval ratios T(k+1)/T(k) of the run.
-    observed_slope : float
-        Least-squares drift of the observed ratio [1/bounce].
-    observed_ci95 : tuple of float
-        Its 95 % interval [1/bounce] (n - 2 degrees of freedom).
-    models : tuple of DriftModel
-        Each explanation with its predicted ratios, their drift and rms difference.
-    speed : SpeedDependence
-        The fit of e against the impact speed that the third model uses.
-    """
+    """Observed interval ratios against those each explanation predicts (by :func:`compare_drift`)."""
 
     observed: np.ndarray
     observed_slope: float

@@ -19,32 +19,7 @@ from ..errors import require
 
 @dataclass(frozen=True)
 class PlateSound:
-    """How the plate and the microphone sound (a made-up but plausible model, used by :func:`render`).
-
-    Parameters
-    ----------
-    mode_hz, mode_decay_s, mode_gain : tuple of float
-        Frequencies [Hz], 1/e decay times [s] and relative gains of the plate modes, one each.
-    contact_s : float
-        Rise time of each impact (the ball's contact) [s].
-    gain_per_mps : float
-        Scale of the modes per unit impact speed [full scale 1 per m/s].
-    echo_delay_s, echo_gain : float
-        Delay [s] and relative amplitude of the one reflection of every impact.
-    noise_rms : float
-        rms of the white noise [full scale 1].
-    hum_amplitude, hum_hz : float
-        Amplitude [full scale 1] and frequency [Hz] of the mains hum (plus a third harmonic).
-    dc_offset : float
-        A constant offset of the microphone amplifier [full scale 1].
-    clip : float or None
-        Clip |x| at this level [full scale 1] (the result is always within [-1, 1]).
-
-    Raises
-    ------
-    LifterError
-        When the mode tuples differ in length or are empty, or a time or frequency is not positive.
-    """
+    """How the plate and the microphone sound (a made-up but plausible model, used by :func:`render`)."""
 
     mode_hz: tuple[float, ...] = (1130.0, 2470.0, 3810.0, 5590.0)
     mode_decay_s: tuple[float, ...] = (0.006, 0.004, 0.003, 0.002)
@@ -69,32 +44,7 @@ class PlateSound:
 
 def drop_impacts(drop_height: float, e: float, ball: Ball | None = None, release_time: float = 0.2,
                  min_interval: float = 0.004, max_impacts: int = 200):
-    """Impact times [s] and speeds [m/s] of a ball dropped on a plate at rest.
-
-    It falls (:meth:`~lifter_lib.ball.Ball.fall`), leaves at e times its landing speed (Eq. 13
-    with the plate at rest) and flies up and back (:meth:`~lifter_lib.ball.Ball.round_trip`),
-    until the next interval would be shorter than ``min_interval``.
-
-    Parameters
-    ----------
-    drop_height : float
-        Height of release above the plate [m], positive.
-    e : float
-        Coefficient of restitution, in (0, 1).
-    ball : Ball, optional
-        The ball (default ``Ball(drag=True)``).
-    release_time : float
-        Time of the release [s].
-    min_interval : float
-        Shortest interval kept [s].
-    max_impacts : int
-        Most impacts returned.
-
-    Returns
-    -------
-    times, speeds : ndarray
-        Impact times [s] and landing speeds [m/s].
-    """
+    """Impact times [s] and speeds [m/s] of a ball dropped on a plate at rest."""
     if ball is None:
         ball = Ball(drag=True)
     require(0 < e < 1, f"e must be in (0, 1), got {e}")
@@ -142,36 +92,7 @@ def _add_impacts(x: np.ndarray, t: np.ndarray, t_imp, v_imp, sr: int, sound: Pla
 def render(impact_times, impact_speeds, sample_rate: int = 48_000, duration: float | None = None,
            seed: int = 0, sound: PlateSound = PlateSound(), plate_position=None,
            position_range: tuple[float, float] = (0.0, 0.0579)) -> np.ndarray:
-    """A synthesized microphone recording (and optionally a potentiometer channel, as in Fig. 3).
-
-    Parameters
-    ----------
-    impact_times, impact_speeds : array_like
-        The true contact starts [s] and impact speeds [m/s] (the sign is ignored), 1-D.
-    sample_rate : int
-        Samples per second [Hz].
-    duration : float, optional
-        Length of the recording [s]; by default 0.3 s after the last impact.
-    seed : int
-        Seed of the random numbers.
-    sound : PlateSound
-        How the plate and the microphone sound.
-    plate_position : array_like, optional
-        The plate's position [m], one sample per audio sample; it becomes channel 1, mapped from
-        ``position_range`` to [-0.9, 0.9] with a little noise.
-    position_range : (float, float)
-        Positions mapped to -0.9 and 0.9 [m] (the stroke of Section 2.1 by default).
-
-    Returns
-    -------
-    ndarray
-        Samples in [-1, 1], shape ``(n,)``, or ``(n, 2)`` with the potentiometer channel.
-
-    Raises
-    ------
-    LifterError
-        When the times and speeds differ in length, or ``plate_position`` in its number of samples.
-    """
+    """A synthesized microphone recording (and optionally a potentiometer channel, as in Fig. 3)."""
     t_imp = np.asarray(impact_times, dtype=float)
     v_imp = np.asarray(impact_speeds, dtype=float)
     require(t_imp.shape == v_imp.shape, "impact_times and impact_speeds must be 1-D and of equal length")

@@ -100,22 +100,7 @@ def analyze_and_show(source, name=None, channel=None, sample_rate=None, plot: bo
 
 def clean_path(text: str) -> str:
     """What a student types or pastes as a path: surrounding spaces and quotes stripped, a
-    ``file://`` URL turned into its path, ``~`` expanded.
-
-    Parameters
-    ----------
-    text : str
-        The path field's text, e.g. ``'"~/Recordings/drop 1.m4a"'`` or ``file:///home/me/drop.wav``.
-
-    Returns
-    -------
-    str
-
-    Examples
-    --------
-    >>> clean_path("  'file:///tmp/drop%201.wav' ")
-    '/tmp/drop 1.wav'
-    """
+    ``file://`` URL turned into its path, ``~`` expanded."""
     import os
     from urllib.parse import unquote, urlparse
 
