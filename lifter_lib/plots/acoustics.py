@@ -17,6 +17,12 @@ def _ax(ax, figsize=(9, 3)):
     return _new_ax(ax, figsize, layout="constrained")
 
 
+def _marks(ax, times, label, offset=0.0, scale=1.0, **style):
+    """Vertical lines at ``times`` (shifted by ``offset``, times ``scale``), one legend entry."""
+    if len(times):
+        ax.vlines((np.asarray(times) - offset) * scale, 0, 1, transform=ax.get_xaxis_transform(), label=label, **style)
+
+
 def plot_signal(rec, impacts=None, truth=None, ax=None, title=None):
     """The microphone signal (like Fig. 2) with detected onsets (and true impacts) marked.
 
@@ -42,14 +48,11 @@ def plot_signal(rec, impacts=None, truth=None, ax=None, title=None):
     step = max(1, rec.samples.size // 200_000)
     ax.plot(t[::step], rec.samples[::step], lw=0.4, color="0.3")
     if truth is not None:
-        for i, tt in enumerate(truth):
-            ax.axvline(tt, color="tab:green", lw=1.5, alpha=0.35, label="true impact" if i == 0 else None)
-    if impacts is not None and len(impacts):
-        for i, tt in enumerate(impacts.times):
-            ax.axvline(tt, color="tab:red", lw=0.8, ls="--", label=f"detected ({impacts.method})" if i == 0 else None)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("microphone [full scale]")
-    ax.set_title(title or f"{rec.name}: {rec.sample_rate} Hz, channel {rec.channel}")
+        _marks(ax, truth, "true impact", color="tab:green", lw=1.5, alpha=0.35)
+    if impacts is not None:
+        _marks(ax, impacts.times, f"detected ({impacts.method})", color="tab:red", lw=0.8, ls="--")
+    ax.set(xlabel="time [s]", ylabel="microphone [full scale]",
+           title=title or f"{rec.name}: {rec.sample_rate} Hz, channel {rec.channel}")
     if (impacts is not None and len(impacts)) or truth is not None:
         ax.legend(loc="upper right", fontsize=8)
     return ax
@@ -73,8 +76,7 @@ class DetectorView(View):
                                            linestyles="--", lw=0.8))
         self.hold = self.track(ae.hlines([], [], [], transform=ae.get_xaxis_transform(), colors="tab:red",
                                          lw=4, alpha=0.35, label="hold-off"))
-        ae.set_xlabel("time [s]")
-        ae.set_ylabel("energy [dB]")
+        ae.set(xlabel="time [s]", ylabel="energy [dB]")
         self.on_top(ae.legend(loc="upper right", fontsize=8, ncols=4))
         fig.subplots_adjust(left=0.08, right=0.97, bottom=0.1, top=0.94, hspace=0.12)
 
@@ -118,15 +120,11 @@ def plot_zoom(rec, onset, impacts=None, truth=None, before=0.002, after=0.006, a
     tt = (np.arange(i0, i1) / sr - onset) * 1000
     ax.plot(tt, rec.samples[i0:i1], ".-", lw=0.6, ms=2, color="0.3", label="samples")
     if truth is not None:
-        near = [x for x in truth if abs(x - onset) < after]
-        for k, x in enumerate(near):
-            ax.axvline((x - onset) * 1000, color="tab:green", lw=2, alpha=0.5, label="true onset" if k == 0 else None)
+        _marks(ax, truth[np.abs(truth - onset) < after], "true onset", onset, 1000, color="tab:green", lw=2, alpha=0.5)
     if impacts is not None:
-        near = [x for x in impacts.times if -before < x - onset < after]
-        for k, x in enumerate(near):
-            ax.axvline((x - onset) * 1000, color="tab:red", ls="--", label="detected onset" if k == 0 else None)
-    ax.set_xlabel(f"time after {onset:.5f} s [ms]")
-    ax.set_ylabel("microphone [full scale]")
+        t = impacts.times
+        _marks(ax, t[(t - onset > -before) & (t - onset < after)], "detected onset", onset, 1000, color="tab:red", ls="--")
+    ax.set(xlabel=f"time after {onset:.5f} s [ms]", ylabel="microphone [full scale]")
     ax.legend(fontsize=8)
     return ax
 
@@ -152,8 +150,7 @@ def plot_intervals(res, ax=None, label="intervals"):
     fit_T0 = np.exp(np.mean(np.log(res.intervals) - k * np.log(res.estimate)))
     ax.semilogy(k, fit_T0 * res.estimate**k, "-", lw=1,
                 label=f"fit: e = {res.estimate:.4f} [{res.ci95[0]:.4f}, {res.ci95[1]:.4f}]")
-    ax.set_xlabel("bounce k")
-    ax.set_ylabel("interval T(k) [s]")
+    ax.set(xlabel="bounce k", ylabel="interval T(k) [s]")
     ax.legend(fontsize=8)
     return ax
 
@@ -164,8 +161,7 @@ def _plot_heights(res, ax=None):
     k = np.arange(res.heights_m.size)
     ax.bar(k - 0.2, res.heights_m * 100, width=0.4, label="g T²/8 (no drag)")
     ax.bar(k + 0.2, res.drag_heights_m * 100, width=0.4, label=f"with drag (C_d = {res.ball.cd:g})")
-    ax.set_xlabel("bounce k")
-    ax.set_ylabel("apex height [cm]")
+    ax.set(xlabel="bounce k", ylabel="apex height [cm]")
     ax.legend(fontsize=8)
     return ax
 
@@ -177,12 +173,9 @@ def _plot_envelope(env, impacts=None, ax=None, title=None):
     step = max(1, env.energy.size // 200_000)
     ax.semilogy(env.times[::step], np.sqrt(env.energy[::step]) + 1e-12, lw=0.4, color="0.3", label="band rms")
     ax.semilogy(env.times[::step], np.sqrt(env.threshold[::step]), lw=0.8, color="tab:orange", label="threshold")
-    if impacts is not None and len(impacts):
-        for i, tt in enumerate(impacts.times):
-            ax.axvline(tt, color="tab:red", lw=0.8, ls="--", label="detected" if i == 0 else None)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("band rms [full scale]")
-    ax.set_title(title or "detector envelope")
+    if impacts is not None:
+        _marks(ax, impacts.times, "detected", color="tab:red", lw=0.8, ls="--")
+    ax.set(xlabel="time [s]", ylabel="band rms [full scale]", title=title or "detector envelope")
     ax.legend(loc="upper right", fontsize=8)
     return ax
 
@@ -191,9 +184,7 @@ def _plot_events(impacts, ax=None, title=None):
     """Event times (a phyphox export has no waveform): one stem per event."""
     ax = _ax(ax)
     ax.vlines(impacts.times, 0, 1, color="tab:red", lw=1)
-    ax.set_yticks([])
-    ax.set_xlabel("time [s]")
-    ax.set_title(title or f"{len(impacts)} event times")
+    ax.set(yticks=[], xlabel="time [s]", title=title or f"{len(impacts)} event times")
     return ax
 
 
@@ -215,8 +206,7 @@ def plot_drift(comparison, ax=None):
     ax.plot(k, comparison.observed, "o", ms=4, color="0.3", label="observed T(k+1)/T(k)")
     for m, style in zip(comparison.models, ["-", "--", "-."], strict=False):
         ax.plot(k, m.ratios, style, lw=1.5, label=f"{m.name} (rms {m.rms:.4f})")
-    ax.set_xlabel("bounce k")
-    ax.set_ylabel("interval ratio")
+    ax.set(xlabel="bounce k", ylabel="interval ratio")
     ax.legend(fontsize=8)
     return ax
 

@@ -100,23 +100,16 @@ class Analysis:
                          for t, a, c, s in zip(imp.times, imp.amplitudes, imp.confidence, imp.snr_db, strict=True)],
              "faint_bursts_not_used": [float(t) for t in imp.weak_times]}
         r = self.restitution
+        d["restitution"], d["heights_m"] = None, []
         if r is not None:
             d["restitution"] = {
                 "estimate": r.estimate, "ci95": list(r.ci95), "per_bounce": r.ratios.tolist(),
                 "drag_corrected": r.drag_corrected, "drag_corrected_ci95": list(r.drag_ci95),
                 "drag_bias": r.drag_bias, "drag_coefficient": r.ball.cd, "impacts_used": r.n_used,
                 "first_impact_used": r.first}
-            d["heights_m"] = r.heights_m.tolist()
-            d["heights_drag_m"] = r.drag_heights_m.tolist()
-            d["drop_height_m"] = r.drop_height_m
-            d["drop_height_drag_m"] = r.drag_drop_height_m
-        else:
-            d["restitution"] = None
-            d["heights_m"] = []
-        if self.message:
-            d["message"] = self.message
-        if self.notes:
-            d["notes"] = list(self.notes)
+            d.update(heights_m=r.heights_m.tolist(), heights_drag_m=r.drag_heights_m.tolist(),
+                     drop_height_m=r.drop_height_m, drop_height_drag_m=r.drag_drop_height_m)
+        d.update({k: v for k, v in (("message", self.message), ("notes", list(self.notes))) if v})
         return d
 
 
@@ -289,7 +282,8 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
     require(name is None or isinstance(name, str), f"name must be text or None, got {type(name).__name__}")
     if isinstance(source, Recording):
         return _analyze_recording(source, settings, ball)
-    if not isinstance(source, np.ndarray) and (looks_like_phyphox(source, name) or _is_zip(source)):
+    if not isinstance(source, np.ndarray) and (looks_like_phyphox(source, name) or (
+            isinstance(source, (bytes, bytearray, memoryview)) and bytes(source[:4]) == b"PK\x03\x04")):
         ev = read_phyphox(source, name)
         return _analyze_times(ev.times, name=f"{ev.name} ({ev.table})", ball=ball, kind="events")
     return _analyze_audio(open_audio(source, sample_rate, name), channel, settings, ball)
@@ -312,12 +306,6 @@ def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings, ball: 
                       src.codec, src.lossy)
     others = {c: len(scan.impacts[c]) for c in range(src.n_channels) if c != idx}
     return _decide(info, scan.impacts[idx], settings, ball, rec, scan.envelopes[idx], others)
-
-
-def _is_zip(source) -> bool:
-    if isinstance(source, (bytes, bytearray, memoryview)):
-        return bytes(source[:4]) == b"PK\x03\x04"
-    return False
 
 
 def _scan_recording(rec: Recording, settings: DetectorSettings) -> _Scan:

@@ -14,16 +14,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import LifterError, require, require_finite, require_positive
+from ..errors import require, require_finite, require_positive
 from .loading import QUANTUM, Recording
 
 #: the default confidence threshold: the calibrated one (``calibrate().threshold``, 0 today: every
 #: impact placed is timed well enough) but not below 0.25, where a file's own start-up (a codec's
 #: priming, a recorder starting) would pass for a bounce
 MIN_CONFIDENCE = 0.25
-#: a faint burst's 4 ms of energy stands this many spreads of the noise's above it (a codec's or
-#: an ADPCM file's own noise reaches 6.5; an impact 10 dB over white noise about 13 at 48 kHz)
-FAINT_Z = 8.0
+#: a faint burst's 4 ms of energy stands this many spreads of the noise's above it per dB of
+#: ``threshold_db`` (8 at 12 dB: a codec's or an ADPCM file's own noise reaches 6.5; an impact
+#: 10 dB over white noise about 13 at 48 kHz), and ``jump_db`` / 2 above the 4 ms before it
+FAINT_Z = 8.0 / 12.0
 #: the band [Hz] in which an onset is timed and its SNR measured: where a ball's impact rings
 #: (a plate's or table's first modes) and a room's hum and hiss mostly do not
 ONSET_BAND_HZ = (600.0, 6000.0)
@@ -55,8 +56,8 @@ class DetectorSettings:
     start_guard_s : float
         No impact within this of the start of the sound [s], in [0, 1].
     min_confidence : float
-        Impacts below this confidence are not reported, in [0, 1]; the default
-        :data:`MIN_CONFIDENCE` (0.25, an onset SNR of 12 dB) is calibrated against timing error.
+        Impacts below this confidence are not reported, in [0, 1]; the default :data:`MIN_CONFIDENCE`
+        (0.25: at or above the calibrated threshold of :func:`~lifter_lib.sound.calibrate`).
 
     Raises
     ------
@@ -239,15 +240,13 @@ def envelope(rec: Recording, settings: DetectorSettings = DetectorSettings()) ->
 
 def _as_recording(rec) -> Recording:
     """``rec`` if it is a :class:`Recording`, else a :class:`LifterError`."""
-    if not isinstance(rec, Recording):
-        raise LifterError(f"expected a Recording (from load_recording), got {type(rec).__name__}")
+    require(isinstance(rec, Recording), f"expected a Recording (from load_recording), got {type(rec).__name__}")
     return rec
 
 
 def as_settings(settings) -> DetectorSettings:
     """``settings`` if it is a :class:`DetectorSettings`, else a :class:`LifterError`."""
-    if not isinstance(settings, DetectorSettings):
-        raise LifterError(f"expected DetectorSettings, got {type(settings).__name__}")
+    require(isinstance(settings, DetectorSettings), f"expected DetectorSettings, got {type(settings).__name__}")
     return settings
 
 
@@ -268,9 +267,9 @@ def _energy_before(e: np.ndarray, floor: np.ndarray, nb: int, gap: int) -> np.nd
     return out
 
 
-def _faint_frames(e: np.ndarray, nl: int, blk: int) -> np.ndarray:
-    """Frames whose energy over the next ``nl`` frames (4 ms) stands :data:`FAINT_Z` spreads above
-    the noise's and 2.5 times the 4 ms before it. The noise's mean and spread per block of ``blk``
+def _faint_frames(e: np.ndarray, nl: int, blk: int, z: float, jump: float) -> np.ndarray:
+    """Frames whose energy over the next ``nl`` frames (4 ms) stands ``z`` spreads above the
+    noise's and ``jump`` times the 4 ms before it. The noise's mean and spread per block of ``blk``
     frames, from the 10 % and 30 % quantiles (a normal's spread is their gap / 0.757)."""
     c = np.zeros(e.size + 1)
     np.cumsum(e, out=c[1:])
@@ -287,7 +286,7 @@ def _faint_frames(e: np.ndarray, nl: int, blk: int) -> np.ndarray:
         before = mu.copy()
         k0 = max(i, nl + 2)
         np.maximum(mu[k0 - i:], (c[k0 - 2: j - 2] - c[k0 - nl - 2: j - nl - 2]) / nl, out=before[k0 - i:])
-        out[i:j] = (el > before + FAINT_Z * sg) & (el > 2.5 * before)
+        out[i:j] = (el > before + z * sg) & (el > jump * before)
     return out
 
 
@@ -305,7 +304,8 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     # so that a recording with a noise gate keeps its later impacts.
     n_early = int(np.ceil((quiet_lead + 0.1 * sample_rate) / hop))
     early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
-    faint = _faint_frames(e, nl, max(4, int(round(settings.noise_window_s / dt))))
+    faint = _faint_frames(e, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
+                          10 ** (settings.jump_db / 20))
     np.maximum(raw, env.floor, out=raw)
     raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
     after = e.copy()  # this frame and the next

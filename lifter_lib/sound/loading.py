@@ -452,9 +452,10 @@ def load_recording(source, sample_rate: float | None = None, channel: int | str 
 
 def _impact_score(x: np.ndarray, sample_rate: int) -> float:
     """How impulsive a channel is: peak band energy (2 ms frames) over its median."""
-    high = min(10_000.0, 0.45 * sample_rate)
     from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
-    sos = sps.butter(2, [300.0, high], btype="bandpass", fs=sample_rate, output="sos")
+
+    from .detection import _band_sos
+    sos = _band_sos(sample_rate, 300.0, 10_000.0)
     y, _ = sps.sosfilt(sos, x, zi=sps.sosfilt_zi(sos) * x[0])
     hop = max(1, int(sample_rate * 0.002))
     n = y.size // hop
