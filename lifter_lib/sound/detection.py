@@ -398,7 +398,7 @@ def _pick(d: np.ndarray, rel: int, hop: int, sample_rate: int, var_floor: float,
     noise = d[: max(0, ki - max(1, int(round(0.0002 * sample_rate))))]
     if noise.size < int(round(0.001 * sample_rate)):
         return None  # too little signal before the onset to say how clearly it stands out
-    nrms = max(float(np.sqrt(np.mean(noise**2))), math.sqrt(var_floor), 1e-15)
+    nrms = max(math.sqrt(float(noise @ noise) / noise.size), math.sqrt(var_floor), 1e-15)
     # A clipped burst starts with a small step and then rails: the variance change-point can
     # come late. The first sample far out of the noise (5 sigma) in the 1 ms before it wins if
     # it is clearly earlier.
@@ -435,13 +435,13 @@ def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int
     onset = w0 + k
     i0 = int(onset) - w0
     seg = w[i0: i0 + int(0.003 * sample_rate)]
-    peak = float(np.abs(seg - w[: i0 + 1].mean()).max()) if seg.size else 0.0
+    peak = float(np.abs(seg - w[: i0 + 1].sum() / (i0 + 1)).max()) if seg.size else 0.0
     return onset, peak, snr
 
 
 def _db(peak: float, noise) -> float:
     """``peak`` over ``noise`` (an rms, or samples whose rms is taken) [dB]."""
-    rms = noise if np.isscalar(noise) else float(np.sqrt(np.mean(noise**2)))
+    rms = noise if np.isscalar(noise) else math.sqrt(float(noise @ noise) / max(1, noise.size))
     return 20 * math.log10(max(float(peak), 1e-15) / max(rms, 1e-15))
 
 
