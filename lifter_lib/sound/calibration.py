@@ -4,9 +4,9 @@ Each case is a bounce whose impacts fade from a loud first one to barely audible
 SNR of 40 dB down to 3 dB, as a phone on a kitchen table hears them), written the way a student's
 file arrives: 8 to 96 kHz, 8- to 32-bit, clipped, with hum, or through a lossy codec (encoded here
 with PyAV's FFmpeg). The detector runs with no confidence threshold; each impact it places is
-matched to the truth, and a lossy codec's constant delay (the median error of its loudest impacts)
-is taken off. :func:`choose_threshold` then picks the lowest confidence above which at least
-:data:`SHARE` of the impacts lie within :data:`TOLERANCE_S`: the detector's default.
+matched to the truth, after a lossy codec's constant delay (the median error of its loudest
+impacts). :func:`choose_threshold` then picks the lowest confidence above which at least
+:data:`SHARE` of the impacts lie within :data:`TOLERANCE_S`; the detector's default is not below it.
 """
 
 from __future__ import annotations
@@ -142,6 +142,8 @@ def calibrate(cases=CASES, seed: int = 0) -> Calibration:
     Returns
     -------
     Calibration
+        Per true impact: ``case``, ``snr_db``, ``confidence`` (NaN: not placed), ``error_s``; and
+        ``delay_s`` by case, the chosen ``threshold`` and ``tolerance_s`` ("timed well").
     """
     from . import analysis, detection
 

@@ -1,10 +1,10 @@
 """Finding impacts in a microphone signal, to a fraction of a sample period (Section 2.1, Fig. 2).
 
-Band energy (300 Hz - 12 kHz) per frame over an adaptive noise floor gives candidates (a jump of
-``jump_db``); the loudest wins and holds off the next ``hold_off_s``; an Akaike picker on the first
-difference places the onset to a fraction of a sample; its SNR gives a confidence, and onsets
-below ``min_confidence`` (:data:`MIN_CONFIDENCE`, calibrated in
-:mod:`~lifter_lib.sound.calibration`: 95 % within 0.5 ms) are only :attr:`Impacts.weak_times`.
+Band energy (300 Hz - 12 kHz) per 0.5 ms frame over an adaptive noise floor gives the loud
+candidates (a jump of ``jump_db``), its 4 ms sums over the noise's spread the faint ones; the
+loudest wins and holds off the next ``hold_off_s``. An Akaike picker places the onset, on the first
+difference for a loud burst (to a fraction of a sample), on the band-passed signal for a faint one;
+its SNR gives a confidence, and onsets below ``min_confidence`` are only :attr:`Impacts.weak_times`.
 """
 
 from __future__ import annotations
