@@ -252,30 +252,25 @@ def as_settings(settings) -> DetectorSettings:
 
 
 # ----- candidates --------------------------------------------------------------------------------
-def _energy_before(e: np.ndarray, floor: np.ndarray, nb: int, gap: int) -> np.ndarray:
+def _energy_before(c: np.ndarray, floor: np.ndarray, nb: int, gap: int) -> np.ndarray:
     """Mean energy of the frames ``gap`` to ``gap + nb`` before each frame (the floor where there
-    are none); slices, not index arrays, so an hour of envelope needs few temporaries."""
-    c = np.empty(e.size + 1)
-    c[0] = 0.0
-    np.cumsum(e, out=c[1:])
-    out = floor.astype(float)
+    are none), from the energy's cumulative sum ``c`` (0 first); slices, few temporaries."""
+    out, n = floor.astype(float), c.size - 1
     full = gap + nb  # frames from here on have the whole window
-    if e.size > full:
-        np.subtract(c[nb: e.size - gap], c[: e.size - full], out=out[full:])
+    if n > full:
+        np.subtract(c[nb: n - gap], c[: n - full], out=out[full:])
         out[full:] /= nb
-    for i in range(gap + 1, min(full, e.size)):  # partial windows at the start
+    for i in range(gap + 1, min(full, n)):  # partial windows at the start
         out[i] = c[i - gap] / (i - gap)
     return out
 
 
-def _faint_frames(e: np.ndarray, nl: int, blk: int, z: float, jump: float) -> np.ndarray:
-    """Frames whose energy over the next ``nl`` frames (4 ms) stands ``z`` spreads above the
-    noise's and ``jump`` times the 4 ms before it. The noise's mean and spread per block of ``blk``
-    frames, from the 10 % and 30 % quantiles (a normal's spread is their gap / 0.757)."""
-    c = np.zeros(e.size + 1)
-    np.cumsum(e, out=c[1:])
-    n = e.size - nl + 1
-    out = np.zeros(e.size, bool)
+def _faint_frames(c: np.ndarray, nl: int, blk: int, z: float, jump: float) -> np.ndarray:
+    """Frames whose energy over the next ``nl`` frames (4 ms; ``c`` its cumulative sum) stands ``z``
+    spreads above the noise's and ``jump`` times the 4 ms before it. The noise's mean and spread
+    per block of ``blk`` frames from the 10 % and 30 % quantiles (a normal's spread: their gap / 0.757)."""
+    n = c.size - nl
+    out = np.zeros(c.size - 1, bool)
     for i in range(0, n, 64 * blk):  # 64 blocks at a time: few temporaries for an hour of frames
         j = min(n, i + 64 * blk)
         el = (c[i + nl: j + nl] - c[i:j]) / nl
@@ -298,14 +293,16 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     dt = hop / sample_rate
     e = env.energy
     nl = max(2, int(round(0.004 / dt)))
-    raw = _energy_before(e, env.floor, nl, 2)
+    c = np.zeros(e.size + 1)
+    np.cumsum(e, out=c[1:])
+    raw = _energy_before(c, env.floor, nl, 2)
     # Early in the file, the sound starting after (near) silence - a codec's priming samples, a
     # recorder starting - steps out of a stretch well below the noise floor (by 5 dB: four
     # milliseconds of real noise are never that quiet): not an impact. Only in the first 0.1 s,
     # so that a recording with a noise gate keeps its later impacts.
     n_early = int(np.ceil((quiet_lead + 0.1 * sample_rate) / hop))
     early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
-    faint = _faint_frames(e, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
+    faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
                           10 ** (settings.jump_db / 20))
     np.maximum(raw, env.floor, out=raw)
     raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
@@ -313,7 +310,7 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     np.maximum(after[:-1], e[1:], out=after[:-1])
     cand = after > env.threshold
     cand &= after > raw
-    del after, raw
+    del after, raw, c
     cand[:n_early] &= early_ok
     faint[:n_early] = False  # a faint burst in a file's first 0.1 s: its start-up, not a bounce
     guard = (quiet_lead + settings.start_guard_s * sample_rate) / hop
