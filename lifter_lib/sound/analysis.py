@@ -164,9 +164,10 @@ def match_impacts(detected, truth, tolerance_s: float = 0.005) -> Match:
 # ----- detection on a source (all channels, in blocks) ---------------------------------------------
 @dataclass
 class _Scan:
+    """What :func:`_scan` found in every channel."""
+
     impacts: list[Impacts]
     envelopes: list[Envelope]
-    leads: np.ndarray
     kept: np.ndarray | None
     n: int
     silent: np.ndarray
@@ -195,7 +196,7 @@ def _scan(src: AudioSource, settings: DetectorSettings) -> _Scan:
     wins = [refine_windows(f, b.hop, sr, settings, n) for f in frames]
     refiners = [OnsetRefiner(sr, src.subtype, settings, int(b.quiet_lead[c])) for c in range(src.n_channels)]
     _refine(src, frames, wins, refiners, data)
-    return _Scan([r.impacts() for r in refiners], envs, b.quiet_lead, data, n, (b.hi - b.lo) <= 1e-6, b.hi)
+    return _Scan([r.impacts() for r in refiners], envs, data, n, (b.hi - b.lo) <= 1e-6, b.hi)
 
 
 def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
