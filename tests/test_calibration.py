@@ -68,6 +68,7 @@ def test_faint_last_bounces_down_to_5_db(case, seed):
     """The last bounces swept from 20 dB down to 5 dB: every impact of 11 dB or more is found and
     placed within 1 ms (after the codec's delay), every one reported within 1.5 ms, and e is right."""
     a, err, found, snr = _fading(case, seed=seed, snr_db=(20.0, 5.0))
+    assert np.sum(a.impacts.times < a.info.duration_s - 0.1) == found.sum(), (case[0], a.impacts.times)
     assert found[snr >= 11].all(), (case[0], snr[~found])
     assert np.all(np.abs(err[snr >= 11]) <= 1e-3), (case[0], np.round(err * 1000, 2))
     assert np.all(np.abs(err[found]) <= 1.5e-3), (case[0], np.round(err * 1000, 2))
@@ -77,10 +78,12 @@ def test_faint_last_bounces_down_to_5_db(case, seed):
 @pytest.mark.parametrize("case", C.CASES, ids=[c[0] for c in C.CASES])
 def test_every_kept_impact_is_placed_within_a_ms(case):
     """... after the codec's constant delay (the median error of the loud impacts): within 1 ms
-    from 10 dB up, within 1.5 ms below (8-bit files included)."""
+    from 10 dB up, within 1.5 ms below (8-bit files included); every impact reported during the
+    bounce is one of these (AAC's end, 20 ms before the file's, is still taken for an impact)."""
     a, err, found, snr = _fading(case)
     assert np.all(np.abs(err[found & (snr >= 10)]) <= 1e-3), (case[0], np.round(err * 1000, 2))
     assert np.all(np.abs(err[found]) <= 1.5e-3), (case[0], np.round(err * 1000, 2))
+    assert np.sum(a.impacts.times < a.info.duration_s - 0.1) == found.sum(), (case[0], a.impacts.times)
 
 
 def test_fewer_than_five_timed_says_how_many_were_heard_and_what_to_do():
