@@ -23,7 +23,9 @@ from .detection import (
     EnvelopeBuilder,
     Impacts,
     OnsetRefiner,
+    _as_recording,
     as_settings,
+    band_windows,
     candidate_frames,
     envelope_from_energy,
     refine_windows,
@@ -72,25 +74,7 @@ class SourceInfo:
 
 @dataclass(frozen=True)
 class Analysis:
-    """Everything :func:`analyze` finds in one recording or event list.
-
-    Attributes
-    ----------
-    info : SourceInfo
-        Where it came from.
-    impacts : Impacts
-        Every impact detected in the channel analysed (or the event times).
-    restitution : Restitution or None
-        None unless ``status == "ok"``.
-    message : str
-        Why there is no e (empty when there is one).
-    status : str
-        ``"ok"``, ``"few-impacts"`` or ``"not-bouncing"``.
-    recording, envelope : Recording or None, Envelope or None
-        The analysed channel (kept for recordings up to :data:`KEEP_S`) and its envelope.
-    notes : tuple of str
-        Things worth knowing (a codec delay, bursts too faint to time).
-    """
+    """Everything :func:`analyze` finds in one recording or event list."""
 
     info: SourceInfo
     impacts: Impacts
@@ -107,13 +91,7 @@ class Analysis:
         return self.status == "ok"
 
     def as_dict(self) -> dict:
-        """A JSON-ready summary (non-finite numbers become None).
-
-        Returns
-        -------
-        dict
-            The source, status, impacts, faint bursts, e with and without drag, heights, notes.
-        """
+        """A JSON-ready summary (non-finite numbers become None)."""
         imp, info = self.impacts, self.info
         d = {"file": info.name, "kind": info.kind, "sample_rate": info.sample_rate, "channel": info.channel,
              "n_channels": info.n_channels, "duration_s": _num(info.duration_s), "codec": info.codec,
@@ -122,23 +100,16 @@ class Analysis:
                          for t, a, c, s in zip(imp.times, imp.amplitudes, imp.confidence, imp.snr_db, strict=True)],
              "faint_bursts_not_used": [float(t) for t in imp.weak_times]}
         r = self.restitution
+        d["restitution"], d["heights_m"] = None, []
         if r is not None:
             d["restitution"] = {
                 "estimate": r.estimate, "ci95": list(r.ci95), "per_bounce": r.ratios.tolist(),
                 "drag_corrected": r.drag_corrected, "drag_corrected_ci95": list(r.drag_ci95),
                 "drag_bias": r.drag_bias, "drag_coefficient": r.ball.cd, "impacts_used": r.n_used,
                 "first_impact_used": r.first}
-            d["heights_m"] = r.heights_m.tolist()
-            d["heights_drag_m"] = r.drag_heights_m.tolist()
-            d["drop_height_m"] = r.drop_height_m
-            d["drop_height_drag_m"] = r.drag_drop_height_m
-        else:
-            d["restitution"] = None
-            d["heights_m"] = []
-        if self.message:
-            d["message"] = self.message
-        if self.notes:
-            d["notes"] = list(self.notes)
+            d.update(heights_m=r.heights_m.tolist(), heights_drag_m=r.drag_heights_m.tolist(),
+                     drop_height_m=r.drop_height_m, drop_height_drag_m=r.drag_drop_height_m)
+        d.update({k: v for k, v in (("message", self.message), ("notes", list(self.notes))) if v})
         return d
 
 
@@ -193,9 +164,10 @@ def match_impacts(detected, truth, tolerance_s: float = 0.005) -> Match:
 # ----- detection on a source (all channels, in blocks) ---------------------------------------------
 @dataclass
 class _Scan:
+    """What :func:`_scan` found in every channel."""
+
     impacts: list[Impacts]
     envelopes: list[Envelope]
-    leads: np.ndarray
     kept: np.ndarray | None
     n: int
     silent: np.ndarray
@@ -224,7 +196,7 @@ def _scan(src: AudioSource, settings: DetectorSettings) -> _Scan:
     wins = [refine_windows(f, b.hop, sr, settings, n) for f in frames]
     refiners = [OnsetRefiner(sr, src.subtype, settings, int(b.quiet_lead[c])) for c in range(src.n_channels)]
     _refine(src, frames, wins, refiners, data)
-    return _Scan([r.impacts() for r in refiners], envs, b.quiet_lead, data, n, (b.hi - b.lo) <= 1e-6, b.hi)
+    return _Scan([r.impacts() for r in refiners], envs, data, n, (b.hi - b.lo) <= 1e-6, b.hi)
 
 
 def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
@@ -232,8 +204,9 @@ def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
     memory, or reading the source again block by block and keeping only the last block's tail."""
     if data is not None:
         for c, (fs, ws) in enumerate(zip(frames, wins, strict=True)):
-            for f, (a, z) in zip(fs, ws, strict=True):
-                refiners[c].add(f, a, data[a:z, c])
+            x = np.ascontiguousarray(data[:, c])
+            for f, (a, z), y in zip(fs, ws, band_windows(refiners[c].sos, x, ws), strict=True):
+                refiners[c].add(f, a, x[a:z], y)
         return
     todo = sorted((a, z, c, int(f)) for c, (fs, ws) in enumerate(zip(frames, wins, strict=True))
                   for f, (a, z) in zip(fs, ws, strict=True))
@@ -310,7 +283,8 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
     require(name is None or isinstance(name, str), f"name must be text or None, got {type(name).__name__}")
     if isinstance(source, Recording):
         return _analyze_recording(source, settings, ball)
-    if not isinstance(source, np.ndarray) and (looks_like_phyphox(source, name) or _is_zip(source)):
+    if not isinstance(source, np.ndarray) and (looks_like_phyphox(source, name) or (
+            isinstance(source, (bytes, bytearray, memoryview)) and bytes(source[:4]) == b"PK\x03\x04")):
         ev = read_phyphox(source, name)
         return _analyze_times(ev.times, name=f"{ev.name} ({ev.table})", ball=ball, kind="events")
     return _analyze_audio(open_audio(source, sample_rate, name), channel, settings, ball)
@@ -335,16 +309,38 @@ def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings, ball: 
     return _decide(info, scan.impacts[idx], settings, ball, rec, scan.envelopes[idx], others)
 
 
-def _is_zip(source) -> bool:
-    if isinstance(source, (bytes, bytearray, memoryview)):
-        return bytes(source[:4]) == b"PK\x03\x04"
-    return False
+def _scan_recording(rec: Recording, settings: DetectorSettings) -> _Scan:
+    """:func:`_scan` of a loaded recording."""
+    src = open_audio(rec.samples, rec.sample_rate, rec.name)
+    src.subtype = rec.subtype
+    return _scan(src, settings)
+
+
+def detect_impacts(rec: Recording, settings: DetectorSettings = _DEFAULT) -> Impacts:
+    """Impact onsets in ``rec`` to a fraction of a sample period (Section 2.1, Fig. 2).
+
+    Parameters
+    ----------
+    rec : Recording
+        One channel (from :func:`~lifter_lib.sound.loading.load_recording`).
+    settings : DetectorSettings
+        Thresholds, hold-off, guard and confidence.
+
+    Returns
+    -------
+    Impacts
+        Possibly empty; only onsets with confidence >= ``settings.min_confidence``.
+
+    Raises
+    ------
+    LifterError
+        Arguments of the wrong type, a band that does not fit the sample rate, fewer than 4 frames.
+    """
+    return _scan_recording(_as_recording(rec), as_settings(settings)).impacts[0]
 
 
 def _analyze_recording(rec: Recording, settings: DetectorSettings, ball: Ball) -> Analysis:
-    src = open_audio(rec.samples, rec.sample_rate, rec.name)
-    src.subtype = rec.subtype
-    scan = _scan(src, settings)
+    scan = _scan_recording(rec, settings)
     require(not scan.silent[0], constant_message(rec.name, rec.channel, float(scan.hi[0])))
     info = SourceInfo(rec.name, "audio", rec.sample_rate, rec.channel, rec.n_channels, rec.duration,
                       rec.codec, rec.lossy)
@@ -416,5 +412,3 @@ def _analyze_times(times, name: str = "event times", ball: Ball = BALL_IN_AIR, k
     status, message, res = _restitution_or_reason(t, ball, min_interval)
     return Analysis(info, imp, res, message, status)
 
-
-__all__ = ["Analysis", "analyze", "match_impacts"]

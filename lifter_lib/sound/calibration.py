@@ -4,9 +4,9 @@ Each case is a bounce whose impacts fade from a loud first one to barely audible
 SNR of 40 dB down to 3 dB, as a phone on a kitchen table hears them), written the way a student's
 file arrives: 8 to 96 kHz, 8- to 32-bit, clipped, with hum, or through a lossy codec (encoded here
 with PyAV's FFmpeg). The detector runs with no confidence threshold; each impact it places is
-matched to the truth, and a lossy codec's constant delay (the median error of its loudest impacts)
-is taken off. :func:`choose_threshold` then picks the lowest confidence above which at least
-:data:`SHARE` of the impacts lie within :data:`TOLERANCE_S`: the detector's default.
+matched to the truth, after a lossy codec's constant delay (the median error of its loudest
+impacts). :func:`choose_threshold` then picks the lowest confidence above which at least
+:data:`SHARE` of the impacts lie within :data:`TOLERANCE_S`; the detector's default is not below it.
 """
 
 from __future__ import annotations
@@ -47,28 +47,7 @@ ENCODERS = {"aac": ("ipod", "aac", "fltp", "m4a"), "mp3": ("mp3", "libmp3lame", 
 
 
 def fading_bounce(sample_rate: int, snr_db=(40.0, 3.0), n: int = 12, seed: int = 0, clip=None, hum=0.0):
-    """A bounce of ``n`` impacts whose peak SNR falls linearly from ``snr_db[0]`` to ``snr_db[1]``.
-
-    Parameters
-    ----------
-    sample_rate : int
-        [Hz].
-    snr_db : (float, float)
-        SNR of the first and the last impact [dB].
-    n : int
-        Impacts; the intervals shrink by 0.8 each (e = 0.8 by construction).
-    seed : int
-        Of the noise and the impacts' random phases.
-    clip, hum : float or None, float
-        Clip level and mains hum amplitude [full scale 1].
-
-    Returns
-    -------
-    x : ndarray
-        The samples (full scale 1).
-    times, snr : ndarray
-        The true impact times [s] and each impact's SNR [dB]: its peak over the noise rms.
-    """
+    """A bounce of ``n`` impacts whose peak SNR falls linearly from ``snr_db[0]`` to ``snr_db[1]``."""
     T = 0.42 * 0.8 ** np.arange(n - 1)                      # intervals shrinking like a bounce (e = 0.8)
     times = 0.3 + np.concatenate([[0.0], np.cumsum(T)])
     snr = np.linspace(snr_db[0], snr_db[1], n)
@@ -79,23 +58,7 @@ def fading_bounce(sample_rate: int, snr_db=(40.0, 3.0), n: int = 12, seed: int =
 
 
 def encode(x: np.ndarray, sample_rate: int, how: str) -> tuple[bytes, str]:
-    """``x`` written as ``how``: a WAV of that soundfile subtype, or encoded with a codec of :data:`ENCODERS`.
-
-    Parameters
-    ----------
-    x : ndarray
-        Mono samples [full scale 1].
-    sample_rate : int
-        [Hz].
-    how : str
-        A soundfile subtype (``"PCM_16"``, ...) or ``"aac"``, ``"mp3"``, ``"opus"``, ``"vorbis"``,
-        ``"mp2"``, ``"ac3"``.
-
-    Returns
-    -------
-    bytes, str
-        The file's bytes and its suffix.
-    """
+    """``x`` written as ``how``: a WAV of that soundfile subtype, or encoded with a codec of :data:`ENCODERS`."""
     if how not in ENCODERS or how == "vorbis":  # libsndfile writes Ogg Vorbis (FFmpeg's encoder: stereo only)
         import soundfile as sf
 
@@ -127,20 +90,7 @@ def encode(x: np.ndarray, sample_rate: int, how: str) -> tuple[bytes, str]:
 
 @dataclass(frozen=True)
 class Calibration:
-    """Every impact of the calibration: its case, true SNR, confidence and timing error.
-
-    Attributes
-    ----------
-    case : ndarray of str
-        The case's label, one per true impact.
-    snr_db, confidence, error_s : ndarray
-        True SNR [dB]; the detector's confidence (NaN: not placed); |timing error| [s] after the
-        codec's constant delay (inf: not placed).
-    delay_s : dict
-        The constant delay taken off each case [s].
-    threshold : float
-        :func:`choose_threshold` of these impacts.
-    """
+    """Every impact of the calibration: its case, true SNR, confidence and timing error."""
 
     case: np.ndarray
     snr_db: np.ndarray
@@ -148,26 +98,13 @@ class Calibration:
     error_s: np.ndarray
     delay_s: dict
     threshold: float
+    tolerance_s: float = TOLERANCE_S
 
 
 def choose_threshold(confidence, error_s, tolerance_s: float = TOLERANCE_S, share: float = SHARE,
                      grid=GRID) -> float:
     """The lowest confidence on ``grid`` above which at least ``share`` of the placed impacts lie
-    within ``tolerance_s`` (1.0 if none does).
-
-    Parameters
-    ----------
-    confidence, error_s : array_like
-        Of each impact (NaN confidence: not placed, left out); |timing error| [s].
-    tolerance_s, share : float
-        "Timed well", and the share of kept impacts that must be.
-    grid : array_like
-        The thresholds tried, increasing.
-
-    Returns
-    -------
-    float
-    """
+    within ``tolerance_s`` (1.0 if none does)."""
     c, err = np.asarray(confidence, float), np.asarray(error_s, float)
     placed = np.isfinite(c)
     c, err = c[placed], err[placed]
@@ -176,6 +113,20 @@ def choose_threshold(confidence, error_s, tolerance_s: float = TOLERANCE_S, shar
         if kept.any() and np.mean(err[kept] <= tolerance_s) >= share:
             return float(g)
     return 1.0
+
+
+def _errors(imp, times, snr, lossy: bool):
+    """Timing error [s] (inf: not placed) and confidence (NaN) of each true impact: the nearest
+    detection within 1.5 ms after the constant delay (a lossy codec's: the loud impacts' median)."""
+    near = np.array([imp.times[np.argmin(np.abs(imp.times - t))] - t if len(imp) else np.inf for t in times])
+    loud = (snr >= 20) & (np.abs(near) < 0.04)
+    delay = float(np.median(near[loud])) if lossy and loud.any() else 0.0
+    err, conf = np.full(times.size, np.inf), np.full(times.size, np.nan)
+    for i, t in enumerate(times):
+        j = int(np.argmin(np.abs(imp.times - delay - t))) if len(imp) else -1
+        if j >= 0 and abs(imp.times[j] - delay - t) <= 1.5e-3:
+            err[i], conf[i] = imp.times[j] - t, imp.confidence[j]
+    return err, conf
 
 
 def calibrate(cases=CASES, seed: int = 0) -> Calibration:
@@ -191,6 +142,8 @@ def calibrate(cases=CASES, seed: int = 0) -> Calibration:
     Returns
     -------
     Calibration
+        Per true impact: ``case``, ``snr_db``, ``confidence`` (NaN: not placed), ``error_s``; and
+        ``delay_s`` by case, the chosen ``threshold`` and ``tolerance_s`` ("timed well").
     """
     from . import analysis, detection
 
@@ -200,17 +153,9 @@ def calibrate(cases=CASES, seed: int = 0) -> Calibration:
         x, times, snr = fading_bounce(sr, seed=seed + k, clip=clip, hum=hum)
         raw, suffix = encode(x, sr, how)
         imp = analysis.analyze(raw, name=f"calibration.{suffix}", settings=settings).impacts
-        err = np.full(times.size, np.inf)
-        conf = np.full(times.size, np.nan)
-        for i, t in enumerate(times):  # the nearest detection within 40 ms (an AAC delay is 21 ms)
-            j = int(np.argmin(np.abs(imp.times - t))) if len(imp) else -1
-            if j >= 0 and abs(imp.times[j] - t) < 0.04:
-                err[i], conf[i] = imp.times[j] - t, imp.confidence[j]
-        loud = snr >= 20
-        delays[label] = float(np.median(err[loud & np.isfinite(err)])) if how in ENCODERS else 0.0
+        err, conf = _errors(imp, times, snr, how in ENCODERS)
+        delays[label] = float(np.median(err[(snr >= 20) & np.isfinite(err)])) if how in ENCODERS else 0.0
         rows.append((np.full(times.size, label), snr, conf, np.abs(err - delays[label])))
     case, snr, conf, err = (np.concatenate(c) for c in zip(*rows, strict=True))
     return Calibration(case, snr, conf, err, delays, choose_threshold(conf, err))
 
-
-__all__ = ["CASES", "Calibration", "calibrate", "choose_threshold", "encode", "fading_bounce"]

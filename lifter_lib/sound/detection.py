@@ -1,10 +1,10 @@
 """Finding impacts in a microphone signal, to a fraction of a sample period (Section 2.1, Fig. 2).
 
-Band energy (300 Hz - 12 kHz) per frame over an adaptive noise floor gives candidates (a jump of
-``jump_db``); the loudest wins and holds off the next ``hold_off_s``; an Akaike picker on the first
-difference places the onset to a fraction of a sample; its SNR gives a confidence, and onsets
-below ``min_confidence`` (:data:`MIN_CONFIDENCE`, calibrated in
-:mod:`~lifter_lib.sound.calibration`: 95 % within 0.5 ms) are only :attr:`Impacts.weak_times`.
+Band energy (300 Hz - 12 kHz) per 0.5 ms frame over an adaptive noise floor gives the loud
+candidates (a jump of ``jump_db``), its 4 ms sums over the noise's spread the faint ones; the
+loudest wins and holds off the next ``hold_off_s``. An Akaike picker places the onset, on the first
+difference for a loud burst (to a fraction of a sample), on the band-passed signal for a faint one;
+its SNR gives a confidence, and onsets below ``min_confidence`` are only :attr:`Impacts.weak_times`.
 """
 
 from __future__ import annotations
@@ -14,11 +14,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import LifterError, require, require_finite, require_positive
-from .loading import BLOCK, QUANTUM, Recording
+from ..errors import require, require_finite, require_positive
+from .loading import QUANTUM, Recording
 
-#: the calibrated confidence threshold: ``calibration.calibrate().threshold`` (checked by the tests)
+#: the default confidence threshold: the calibrated one (``calibrate().threshold``, 0 today: every
+#: impact placed is timed well enough) but not below 0.25, where a file's own start-up (a codec's
+#: priming, a recorder starting) would pass for a bounce
 MIN_CONFIDENCE = 0.25
+#: a faint burst's 4 ms of energy stands this many spreads of the noise's above it per dB of
+#: ``threshold_db`` (8 at 12 dB: a codec's or an ADPCM file's own noise reaches 6.5; an impact
+#: 10 dB over white noise about 13 at 48 kHz), and ``jump_db`` / 2 above the 4 ms before it
+FAINT_Z = 8.0 / 12.0
+#: the band [Hz] in which an onset is timed and its SNR measured: where a ball's impact rings
+#: (a plate's or table's first modes) and a room's hum and hiss mostly do not
+ONSET_BAND_HZ = (600.0, 6000.0)
+#: a burst whose first difference stands this far out of the noise's [dB] is timed on it
+SHARP_DB = 18.0
 
 
 @dataclass(frozen=True)
@@ -45,8 +56,8 @@ class DetectorSettings:
     start_guard_s : float
         No impact within this of the start of the sound [s], in [0, 1].
     min_confidence : float
-        Impacts below this confidence are not reported, in [0, 1]; the default
-        :data:`MIN_CONFIDENCE` (0.25, an onset SNR of 12 dB) is calibrated against timing error.
+        Impacts below this confidence are not reported, in [0, 1]; the default :data:`MIN_CONFIDENCE`
+        (0.25: at or above the calibrated threshold of :func:`~lifter_lib.sound.calibrate`).
 
     Raises
     ------
@@ -90,25 +101,7 @@ class DetectorSettings:
 
 @dataclass(frozen=True)
 class Impacts:
-    """Detected impacts: the collision times that the peaks of Fig. 2 mark.
-
-    Attributes
-    ----------
-    times : ndarray
-        Onset times [s] from the start of the recording, increasing.
-    amplitudes : ndarray
-        Peak amplitude of each burst [full scale 1] (NaN for event times).
-    confidence : ndarray
-        Of each onset, in [0, 1] (NaN for event times).
-    snr_db : ndarray
-        The onset's signal-to-noise ratio [dB] (the fixed-hop detector: its energy rise).
-    sample_rate : int
-        Of the recording [Hz] (0 for event times).
-    method : str
-        ``"onset"``, ``"phyphox"``, ``"fixed-hop"`` or ``"event times"``.
-    weak_times : ndarray
-        Times [s] of bursts found but not reported (onset not placed, or confidence too low).
-    """
+    """Detected impacts: the collision times that the peaks of Fig. 2 mark."""
 
     times: np.ndarray
     amplitudes: np.ndarray
@@ -129,19 +122,7 @@ class Impacts:
 
 @dataclass(frozen=True)
 class Envelope:
-    """The band-limited energy envelope the candidates are found on (for plots).
-
-    Attributes
-    ----------
-    energy : ndarray
-        Mean square of the band-passed signal in each frame [full scale 1, squared].
-    floor : ndarray
-        The noise floor under it (float32: it varies slowly) [full scale 1, squared].
-    threshold : ndarray
-        The level a candidate must exceed (float32) [full scale 1, squared].
-    frame_s : float
-        Length of a frame [s]; :attr:`times` are the frames' centres.
-    """
+    """The band-limited energy envelope the candidates are found on (for plots)."""
 
     energy: np.ndarray
     floor: np.ndarray
@@ -191,9 +172,10 @@ class EnvelopeBuilder:
         if block.shape[0] == 0:
             return
         from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
-        if self.zi is None:
+        if self.zi is None:  # one 4th-order section: a fifth faster than two biquads, the same to 1e-13
             self.first = block[0].copy()
-            self.zi = sps.sosfilt_zi(self.sos)[:, :, None] * self.first[None, None, :]
+            self.ba = sps.sos2tf(self.sos)
+            self.zi = sps.lfilter_zi(*self.ba)[:, None] * self.first[None, :]
         for c in np.flatnonzero(~self.settled):
             moved = np.flatnonzero(block[:, c] != self.first[c])
             if moved.size:
@@ -204,10 +186,10 @@ class EnvelopeBuilder:
         self.lo = np.minimum(self.lo, block.min(axis=0))
         self.hi = np.maximum(self.hi, block.max(axis=0))
         if self.n_channels == 1:  # one channel: a 1-D filter is faster
-            y, zi = sps.sosfilt(self.sos, block[:, 0], zi=self.zi[:, :, 0])
-            y, self.zi = y[:, None], zi[:, :, None]
+            y, zi = sps.lfilter(*self.ba, block[:, 0], zi=self.zi[:, 0])
+            y, self.zi = y[:, None], zi[:, None]
         else:
-            y, self.zi = sps.sosfilt(self.sos, block, axis=0, zi=self.zi)
+            y, self.zi = sps.lfilter(*self.ba, block, axis=0, zi=self.zi)
         np.square(y, out=y)
         y2 = np.concatenate([self.rest, y]) if self.rest.size else y
         m = y2.shape[0] // self.hop
@@ -249,25 +231,7 @@ def envelope_from_energy(e: np.ndarray, sample_rate: int, subtype: str, settings
 
 
 def envelope(rec: Recording, settings: DetectorSettings = DetectorSettings()) -> Envelope:
-    """Band-limited energy per frame of ``rec``, its noise floor and the detection threshold.
-
-    Parameters
-    ----------
-    rec : Recording
-        The recording.
-    settings : DetectorSettings
-        Band, frame length, floor and threshold settings.
-
-    Returns
-    -------
-    Envelope
-        One value per ``settings.frame_s`` frame.
-
-    Raises
-    ------
-    LifterError
-        Arguments of the wrong type, a band that does not fit the sample rate, fewer than 4 frames.
-    """
+    """Band-limited energy per frame of ``rec``, its noise floor and the detection threshold."""
     rec = _as_recording(rec)
     settings = as_settings(settings)
     b = EnvelopeBuilder(rec.sample_rate, 1, settings, rec.samples.size)
@@ -277,76 +241,107 @@ def envelope(rec: Recording, settings: DetectorSettings = DetectorSettings()) ->
 
 def _as_recording(rec) -> Recording:
     """``rec`` if it is a :class:`Recording`, else a :class:`LifterError`."""
-    if not isinstance(rec, Recording):
-        raise LifterError(f"expected a Recording (from load_recording), got {type(rec).__name__}")
+    require(isinstance(rec, Recording), f"expected a Recording (from load_recording), got {type(rec).__name__}")
     return rec
 
 
 def as_settings(settings) -> DetectorSettings:
     """``settings`` if it is a :class:`DetectorSettings`, else a :class:`LifterError`."""
-    if not isinstance(settings, DetectorSettings):
-        raise LifterError(f"expected DetectorSettings, got {type(settings).__name__}")
+    require(isinstance(settings, DetectorSettings), f"expected DetectorSettings, got {type(settings).__name__}")
     return settings
 
 
 # ----- candidates --------------------------------------------------------------------------------
-def _energy_before(e: np.ndarray, floor: np.ndarray, nb: int, gap: int) -> np.ndarray:
+def _energy_before(c: np.ndarray, floor: np.ndarray, nb: int, gap: int) -> np.ndarray:
     """Mean energy of the frames ``gap`` to ``gap + nb`` before each frame (the floor where there
-    are none); slices, not index arrays, so an hour of envelope needs few temporaries."""
-    c = np.empty(e.size + 1)
-    c[0] = 0.0
-    np.cumsum(e, out=c[1:])
-    out = floor.astype(float)
+    are none), from the energy's cumulative sum ``c`` (0 first); slices, few temporaries."""
+    out, n = floor.astype(float), c.size - 1
     full = gap + nb  # frames from here on have the whole window
-    if e.size > full:
-        np.subtract(c[nb: e.size - gap], c[: e.size - full], out=out[full:])
+    if n > full:
+        np.subtract(c[nb: n - gap], c[: n - full], out=out[full:])
         out[full:] /= nb
-    for i in range(gap + 1, min(full, e.size)):  # partial windows at the start
+    for i in range(gap + 1, min(full, n)):  # partial windows at the start
         out[i] = c[i - gap] / (i - gap)
     return out
 
 
+def _faint_frames(c: np.ndarray, nl: int, blk: int, z: float, jump: float) -> np.ndarray:
+    """Frames whose energy over the next ``nl`` frames (4 ms; ``c`` its cumulative sum) stands ``z``
+    spreads above the noise's and ``jump`` times the 4 ms before it. The noise's mean and spread
+    per block of ``blk`` frames from the 10 % and 30 % quantiles (a normal's spread: their gap / 0.757)."""
+    n = c.size - nl
+    out = np.zeros(c.size - 1, bool)
+    for i in range(0, n, 64 * blk):  # 64 blocks at a time: few temporaries for an hour of frames
+        j = min(n, i + 64 * blk)
+        el = (c[i + nl: j + nl] - c[i:j]) / nl
+        nb = max(1, el.size // blk)
+        q10, q30 = np.quantile(el[: nb * blk].reshape(nb, -1), [0.1, 0.3], axis=1)
+        sg = np.maximum(q30 - q10, 1e-30) / 0.757
+        idx = np.minimum(np.arange(el.size) // blk, nb - 1)
+        mu, sg = (q30 + 0.524 * sg)[idx], sg[idx]
+        before = mu.copy()
+        k0 = max(i, nl + 2)
+        np.maximum(mu[k0 - i:], (c[k0 - 2: j - 2] - c[k0 - nl - 2: j - nl - 2]) / nl, out=before[k0 - i:])
+        out[i:j] = (el > before + z * sg) & (el > jump * before)
+    return out
+
+
 def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings, quiet_lead: int = 0) -> np.ndarray:
-    """First frames of the accepted candidate bursts (after the start guard and the hold-off)."""
+    """First frames of the accepted candidate bursts (after the start guard and the hold-off): a loud
+    one's 0.5 ms frame over the floor and the 4 ms before it, or a faint one's 4 ms (:func:`_faint_frames`)."""
     hop = _frame_hop(settings, sample_rate)
+    dt = hop / sample_rate
     e = env.energy
-    raw = _energy_before(e, env.floor, max(2, int(round(0.004 / (hop / sample_rate)))), 2)
+    nl = max(2, int(round(0.004 / dt)))
+    c = np.zeros(e.size + 1)
+    np.cumsum(e, out=c[1:])
+    raw = _energy_before(c, env.floor, nl, 2)
     # Early in the file, the sound starting after (near) silence - a codec's priming samples, a
     # recorder starting - steps out of a stretch well below the noise floor (by 5 dB: four
     # milliseconds of real noise are never that quiet): not an impact. Only in the first 0.1 s,
     # so that a recording with a noise gate keeps its later impacts.
     n_early = int(np.ceil((quiet_lead + 0.1 * sample_rate) / hop))
     early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
+    faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
+                          10 ** (settings.jump_db / 20))
     np.maximum(raw, env.floor, out=raw)
     raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
     after = e.copy()  # this frame and the next
     np.maximum(after[:-1], e[1:], out=after[:-1])
     cand = after > env.threshold
     cand &= after > raw
-    del after, raw
+    del after, raw, c
     cand[:n_early] &= early_ok
-    starts = np.flatnonzero(cand & ~np.concatenate([[False], cand[:-1]]))
-    ends = np.flatnonzero(cand & ~np.concatenate([cand[1:], [False]]))
+    faint[:n_early] = False  # a faint burst in a file's first 0.1 s: its start-up, not a bounce
     guard = (quiet_lead + settings.start_guard_s * sample_rate) / hop
+    hold = settings.hold_off_s / dt
+    blocked = np.zeros(e.size + 1, bool)
+    accepted: list[int] = []
+    span = max(1, int(round(0.003 / dt)))
+    _accept(cand, guard, lambda s, t: s, lambda s, t: e[s:t + span].max(), hold, blocked, accepted)
+    # a faint burst is placed at its loudest frame in the run and 4 ms on
+    _accept(faint, guard, lambda s, t: s + int(np.argmax(e[s:t + nl])), lambda s, t: e[s:t + nl].max(), hold,
+            blocked, accepted)
+    return np.sort(np.array(accepted, dtype=np.int64))
+
+
+def _accept(cand, guard, place, strength, hold, blocked, accepted) -> None:
+    """Runs of ``cand`` from frame ``guard`` on, loudest first, each blocking ``hold`` frames after it
+    (and a fifth of that before: a pre-echo is not a bounce); appends to ``accepted``."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], cand.view(np.int8), [0]])))
+    starts, ends = edges[::2], edges[1::2] - 1
     keep = starts >= guard
     starts, ends = starts[keep], ends[keep]
     if starts.size == 0:
-        return starts
-    span = max(1, int(round(0.003 / (hop / sample_rate))))
-    strength = np.array([e[s:t + span].max() for s, t in zip(starts, ends, strict=True)])
-    order = np.argsort(-strength, kind="stable")
-    hold = settings.hold_off_s / (hop / sample_rate)
-    after_n = int(np.ceil(hold))          # frames blocked after an accepted impact
-    before_n = int(np.ceil(0.2 * hold))   # ... and a few before it (a pre-echo is not a bounce)
-    blocked = np.zeros(e.size + 1, bool)
-    accepted = []
+        return
+    frames = np.array([place(s, t) for s, t in zip(starts, ends, strict=True)])
+    order = np.argsort(-np.array([strength(s, t) for s, t in zip(starts, ends, strict=True)]), kind="stable")
+    after_n, before_n = int(np.ceil(hold)), int(np.ceil(0.2 * hold))
     for i in order:
-        s = starts[i]
-        if blocked[s]:
-            continue
-        accepted.append(s)
-        blocked[max(0, s - before_n + 1): s + after_n] = True
-    return np.sort(np.array(accepted, dtype=np.int64))
+        f = frames[i]
+        if not blocked[f]:
+            accepted.append(int(f))
+            blocked[max(0, f - before_n + 1): f + after_n] = True
 
 
 def refine_windows(frames: np.ndarray, hop: int, sample_rate: int, settings: DetectorSettings, n: int):
@@ -360,22 +355,24 @@ def refine_windows(frames: np.ndarray, hop: int, sample_rate: int, settings: Det
 def _aic_onset(w: np.ndarray, k_min: int, var_floor: float = 0.0) -> float | None:
     """Change-point of variance in ``w`` where the variance rises (Akaike picker), at k >= k_min."""
     n = w.size
-    if n < 8:
+    k0 = max(2, k_min)
+    if n < 8 or k0 >= n - 2:
         return None
     c1 = np.cumsum(w)
     c2 = np.cumsum(w * w)
-    k = np.arange(2, n - 2)
-    m1 = c1[k - 1] / k
-    v1 = c2[k - 1] / k - m1 * m1
+    k = np.arange(k0, n - 2)
+    a1, a2 = c1[k0 - 1: n - 3], c2[k0 - 1: n - 3]
+    m1 = a1 / k
+    v1 = a2 / k - m1 * m1
     n2 = n - k
-    m2 = (c1[-1] - c1[k - 1]) / n2
-    v2 = (c2[-1] - c2[k - 1]) / n2 - m2 * m2
+    m2 = (c1[-1] - a1) / n2
+    v2 = (c2[-1] - a2) / n2 - m2 * m2
     tiny = max(1e-30 + 1e-12 * v2.max(), var_floor)
     aic = k * np.log(np.maximum(v1, tiny)) + n2 * np.log(np.maximum(v2, tiny))
-    aic[(k < k_min) | (v2 <= v1)] = np.inf
-    if not np.isfinite(aic).any():
-        return None
+    aic[v2 <= v1] = np.inf
     j = int(np.argmin(aic))
+    if not np.isfinite(aic[j]):
+        return None
     frac = 0.0
     if 0 < j < aic.size - 1 and np.isfinite(aic[j - 1]) and np.isfinite(aic[j + 1]):
         a, b, c = aic[j - 1], aic[j], aic[j + 1]
@@ -385,18 +382,8 @@ def _aic_onset(w: np.ndarray, k_min: int, var_floor: float = 0.0) -> float | Non
     return float(k[j] + frac)
 
 
-def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int, var_floor: float,
-                 lower: int = 0):
-    """Onset (fractional sample index), peak amplitude and SNR [dB] of the burst near ``frame``."""
-    cut = max(0, lower - w0)
-    w, w0 = w[cut:], w0 + cut
-    if w.size < 16:
-        return None
-    d = np.diff(w)
-    smooth = max(1, int(round(sample_rate / 24_000)))
-    if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
-        d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
-    rel = frame * hop - w0
+def _pick(d: np.ndarray, rel: int, hop: int, sample_rate: int, var_floor: float, clipped_rule: bool):
+    """Onset ``k`` (fractional index into ``d``) of the burst near ``rel`` and the noise rms before it."""
     lo_top = max(0, rel - hop)
     if lo_top >= d.size:
         return None
@@ -405,25 +392,74 @@ def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int
     if k is None:
         return None
     ki = int(k)
-    margin = max(1, int(round(0.0002 * sample_rate)))
-    noise = d[: max(0, ki - margin)]
+    noise = d[: max(0, ki - max(1, int(round(0.0002 * sample_rate))))]
     if noise.size < int(round(0.001 * sample_rate)):
         return None  # too little signal before the onset to say how clearly it stands out
-    nrms = max(float(np.sqrt(np.mean(noise**2))), math.sqrt(var_floor), 1e-15)
+    nrms = max(math.sqrt(float(noise @ noise) / noise.size), math.sqrt(var_floor), 1e-15)
     # A clipped burst starts with a small step and then rails: the variance change-point can
     # come late. The first sample far out of the noise (5 sigma) in the 1 ms before it wins if
     # it is clearly earlier.
     j0 = max(2, ki - int(round(0.001 * sample_rate)))
-    out = np.flatnonzero(np.abs(d[j0:ki + 1]) > 5 * nrms)
-    if out.size and j0 + out[0] < k - 0.0001 * sample_rate:
+    out = np.flatnonzero(np.abs(d[j0:ki + 1]) > 5 * nrms) if clipped_rule else ()
+    if len(out) and j0 + out[0] < k - 0.0001 * sample_rate:
         k = float(j0 + out[0])
-        ki = int(k)
-    onset = w0 + k + 1.0
+    return k, nrms
+
+
+def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int, var_floor: float,
+                  y: np.ndarray, lower: int = 0):
+    """Onset (fractional sample index), peak amplitude and SNR [dB] (in :data:`ONSET_BAND_HZ`) of the
+    burst near ``frame``: a loud one timed on the first difference (sharpest), a fainter one
+    on the band-passed ``y`` (the difference loses some 10 dB of a 1 kHz mode to hiss)."""
+    cut = max(0, lower - w0)
+    w, y, w0 = w[cut:], y[cut:], w0 + cut
+    if w.size < 16:
+        return None
+    rel = frame * hop - w0
+    d = np.diff(w)
+    smooth = max(1, int(round(sample_rate / 24_000)))
+    if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
+        d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
+    got = _pick(d, rel, hop, sample_rate, var_floor, True)
+    if got is not None and _db(np.abs(d[int(got[0]):]).max(), got[1]) >= SHARP_DB:
+        k = got[0] + 1.0
+    else:
+        got = _pick(y, rel, hop, sample_rate, 0.0, False)
+        if got is None:
+            return None
+        k = got[0]
+    snr = _db(np.abs(y[int(k):]).max(), y[: max(1, int(k) - max(1, int(round(0.0002 * sample_rate))))])
+    onset = w0 + k
     i0 = int(onset) - w0
     seg = w[i0: i0 + int(0.003 * sample_rate)]
-    peak = float(np.abs(seg - w[: i0 + 1].mean()).max()) if seg.size else 0.0
-    dpk = float(np.abs(d[ki:]).max()) if d[ki:].size else 0.0
-    return onset, peak, 20 * math.log10(max(dpk, 1e-15) / nrms)
+    peak = float(np.abs(seg - w[: i0 + 1].sum() / (i0 + 1)).max()) if seg.size else 0.0
+    return onset, peak, snr
+
+
+def _db(peak: float, noise) -> float:
+    """``peak`` over ``noise`` (an rms, or samples whose rms is taken) [dB]."""
+    rms = noise if np.isscalar(noise) else math.sqrt(float(noise @ noise) / max(1, noise.size))
+    return 20 * math.log10(max(float(peak), 1e-15) / max(rms, 1e-15))
+
+
+def band_windows(sos, x: np.ndarray, wins) -> list:
+    """``x[a:z]`` in :data:`ONSET_BAND_HZ` for every window ``(a, z)``, each filtered from its first
+    sample on; the windows of the commonest length in one call."""
+    from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
+    if not len(wins):
+        return []
+    lens = np.array([z - a for a, z in wins])
+    n = int(np.bincount(lens).argmax())
+    same = np.flatnonzero(lens == n)
+    out = [None] * len(wins)
+    if same.size:
+        w = x[np.array([wins[i][0] for i in same])[:, None] + np.arange(n)]
+        for i, y in zip(same, sps.sosfilt(sos, w - w[:, :1], axis=1), strict=True):
+            out[i] = y
+    for i in np.flatnonzero(lens != n):
+        a, z = wins[i]
+        out[i] = sps.sosfilt(sos, x[a:z] - x[a])
+    return out
 
 
 def _confidence(snr_db: float) -> float:
@@ -440,13 +476,16 @@ class OnsetRefiner:
         self.sr, self.settings, self.method = sample_rate, settings, method
         self.hop = _frame_hop(settings, sample_rate)
         self.var_floor = QUANTUM.get(subtype, 0.0) ** 2 / 6 / 64  # 1/64 of a difference of two roundings
+        self.sos = _band_sos(sample_rate, *ONSET_BAND_HZ)
         self.rows: list[tuple] = []
         self.weak: list[float] = []
         self.prev_end = quiet_lead
 
-    def add(self, frame: int, a: int, w: np.ndarray) -> None:
-        """The candidate at ``frame``, with the samples ``w`` from index ``a`` around it."""
-        got = _refine_onset(w, a, int(frame), self.hop, self.sr, self.var_floor, lower=self.prev_end)
+    def add(self, frame: int, a: int, w: np.ndarray, y: np.ndarray | None = None) -> None:
+        """The candidate at ``frame``, with the samples ``w`` from index ``a`` around it (and ``y``,
+        their :func:`band_windows`, if already made)."""
+        y = band_windows(self.sos, w, [(0, w.size)])[0] if y is None else y
+        got = _refine_onset(w, a, int(frame), self.hop, self.sr, self.var_floor, y, lower=self.prev_end)
         if got is None:
             self.weak.append((int(frame) * self.hop + self.hop / 2) / self.sr)
             return
@@ -463,48 +502,3 @@ class OnsetRefiner:
         arr = np.array(self.rows, dtype=float).reshape(-1, 4)
         return Impacts(arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy(), arr[:, 3].copy(), self.sr,
                        self.method, np.array(self.weak, dtype=float))
-
-
-def onsets_from_windows(frames, windows, get, sample_rate: int, subtype: str, settings: DetectorSettings,
-                        quiet_lead: int = 0, method: str = "onset") -> Impacts:
-    """Refine every candidate frame (``get(a, b)`` returns samples a..b) into :class:`Impacts`."""
-    r = OnsetRefiner(sample_rate, subtype, settings, quiet_lead, method)
-    for f, (a, b) in zip(frames, windows, strict=True):
-        r.add(f, a, get(a, b))
-    return r.impacts()
-
-
-def detect_impacts(rec: Recording, settings: DetectorSettings = DetectorSettings()) -> Impacts:
-    """Impact onsets in ``rec`` to a fraction of a sample period (Section 2.1, Fig. 2).
-
-    Parameters
-    ----------
-    rec : Recording
-        One channel (from :func:`~lifter_lib.sound.loading.load_recording`).
-    settings : DetectorSettings
-        Thresholds, hold-off, guard and confidence.
-
-    Returns
-    -------
-    Impacts
-        Possibly empty; only onsets with confidence >= ``settings.min_confidence``.
-
-    Raises
-    ------
-    LifterError
-        Arguments of the wrong type, a band that does not fit the sample rate, fewer than 4 frames.
-    """
-    rec = _as_recording(rec)
-    settings = as_settings(settings)
-    sr = rec.sample_rate
-    b = EnvelopeBuilder(sr, 1, settings, rec.samples.size)
-    for i in range(0, rec.samples.size, BLOCK):
-        b.add(rec.samples[i:i + BLOCK, None])
-    env = envelope_from_energy(b.energy()[:, 0], sr, rec.subtype, settings)
-    lead = int(b.quiet_lead[0])
-    frames = candidate_frames(env, sr, settings, lead)
-    wins = refine_windows(frames, b.hop, sr, settings, rec.samples.size)
-    return onsets_from_windows(frames, wins, lambda a, z: rec.samples[a:z], sr, rec.subtype, settings, lead)
-
-
-__all__ = ["DetectorSettings", "Envelope", "Impacts", "detect_impacts", "envelope"]

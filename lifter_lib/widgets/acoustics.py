@@ -15,14 +15,17 @@ import numpy as np
 from .. import sound as A
 from ..errors import LifterError
 from ..plots.live import new_figure
+from ..sound.analysis import Analysis
+from ..sound.detection import Impacts, envelope
+from ..sound.loading import Recording
 from . import LiveApp, show, slider
 
 #: what the upload button accepts: recordings (soundfile or FFmpeg) and phyphox exports
 UPLOAD_ACCEPT = ".wav,.flac,.aif,.aiff,.ogg,.oga,.opus,.mp3,.m4a,.mp4,.aac,.webm,.weba,.xlsx,.csv,.zip"
 
 
-def summary(a: A.Analysis) -> str:
-    """A few lines of text for an :class:`~lifter_lib.sound.Analysis`.
+def summary(a: Analysis) -> str:
+    """A few lines of text for an :class:`~lifter_lib.sound.analysis.Analysis`.
 
     Parameters
     ----------
@@ -97,22 +100,7 @@ def analyze_and_show(source, name=None, channel=None, sample_rate=None, plot: bo
 
 def clean_path(text: str) -> str:
     """What a student types or pastes as a path: surrounding spaces and quotes stripped, a
-    ``file://`` URL turned into its path, ``~`` expanded.
-
-    Parameters
-    ----------
-    text : str
-        The path field's text, e.g. ``'"~/Recordings/drop 1.m4a"'`` or ``file:///home/me/drop.wav``.
-
-    Returns
-    -------
-    str
-
-    Examples
-    --------
-    >>> clean_path("  'file:///tmp/drop%201.wav' ")
-    '/tmp/drop 1.wav'
-    """
+    ``file://`` URL turned into its path, ``~`` expanded."""
     import os
     from urllib.parse import unquote, urlparse
 
@@ -176,7 +164,7 @@ def upload_app(default_path: str = ""):
     return W.VBox([W.HBox([up, chan]), W.HBox([path, go]), out])
 
 
-def _detector_lines(rec: A.Recording, imp: A.Impacts, truth=None) -> list[str]:
+def _detector_lines(rec: Recording, imp: Impacts, truth=None) -> list[str]:
     """Summary of one detection: how many impacts, missed and extra ones (with ``truth``), and e."""
     truth = None if truth is None else np.asarray(truth, dtype=float)
     line = f"{len(imp)} impacts detected"
@@ -199,7 +187,7 @@ def _detector_lines(rec: A.Recording, imp: A.Impacts, truth=None) -> list[str]:
     return lines
 
 
-def detector_explorer(rec: A.Recording, truth=None, *, detect=None) -> LiveApp:
+def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
     """Sliders for the threshold, the hold-off and the jump: see missed and doubled bounces, and e.
 
     Parameters
@@ -223,7 +211,7 @@ def detector_explorer(rec: A.Recording, truth=None, *, detect=None) -> LiveApp:
     def compute(threshold_db, hold_off_ms, jump_db):
         s = A.DetectorSettings(threshold_db=threshold_db, hold_off_s=hold_off_ms / 1000, jump_db=jump_db)
         imp = detect(rec, s)
-        return {"impacts": imp, "envelope": A.envelope(rec, s), "hold_off_s": s.hold_off_s,
+        return {"impacts": imp, "envelope": envelope(rec, s), "hold_off_s": s.hold_off_s,
                 "lines": _detector_lines(rec, imp, truth)}
 
     controls = {
@@ -234,5 +222,3 @@ def detector_explorer(rec: A.Recording, truth=None, *, detect=None) -> LiveApp:
     return LiveApp(compute, DetectorView(new_figure((9, 5)), rec, truth), controls,
                    failure="Cannot detect", user_code=user)
 
-
-__all__ = ["analyze_and_show", "detector_explorer", "summary", "upload_app"]

@@ -7,14 +7,8 @@ import math
 
 import numpy as np
 
-from ...sound import (
-    DetectorSettings,
-    detect_impacts,
-    fit_log_intervals,
-    load_recording,
-    restitution,
-    synth,
-)
+from ...sound import DetectorSettings, detect_impacts, load_recording, restitution, synth
+from ...sound.restitution import fit_log_intervals
 from ..chapters import DATA_DIR
 from . import _student
 from ._base import CheckResult, close_to, exercise, verdict
