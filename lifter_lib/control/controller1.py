@@ -34,10 +34,8 @@ class Controller1Params:
     ----------
     e : float
         Nominal restitution (Section 5: 0.65).
-    Kp, Ki : float
-        Proportional and integral gains of the time loop (Eq. 20).
-    Kpy, Kiy : float
-        Proportional and integral gains of the height loop (Eq. 21).
+    Kp, Ki, Kpy, Kiy : float
+        Proportional and integral gains of the time loop (Eq. 20) and of the height loop (Eq. 21).
     gain_units : str
         "crank" (corrections of the crank targets, the default) or "plate" (of the plate targets).
     Ypref : float | None
@@ -46,12 +44,9 @@ class Controller1Params:
         m/M of the controller's impact model (0 = Eq. 13, Eq. 12 otherwise).
     t_des_height : str
         "Ypref" (default) or "Yref": the height in Eq. 16.
-    y_margin : float
-        Targets stay this fraction of the stroke away from its ends.
-    g : float
-        Gravity [m/s^2].
-    linkage : Linkage
-        The slider-crank (Eq. 1).
+    y_margin, g, linkage : float, float, Linkage
+        Targets stay this fraction of the stroke away from its ends; gravity [m/s^2]; the
+        slider-crank (Eq. 1).
     """
 
     e: float = 0.65
@@ -78,9 +73,7 @@ class Controller1Params:
         require(0.0 <= m < 0.5, f"y_margin must be in [0, 0.5) (fraction of the stroke), got {m}")
         object.__setattr__(self, "g", require_positive("Controller1Params.g", self.g))
         require(isinstance(self.linkage, Linkage), "linkage must be a lifter_lib.machine.linkage.Linkage")
-        if self.Ypref is None:
-            object.__setattr__(self, "Ypref", 0.5 * self.linkage.stroke)
-        yp = require_finite("Controller1Params.Ypref", self.Ypref)
+        yp = 0.5 * self.linkage.stroke if self.Ypref is None else require_finite("Controller1Params.Ypref", self.Ypref)
         lo, hi = self.y_limits
         require(lo <= yp <= hi, f"Ypref = {yp:.4g} m must lie inside the usable stroke [{lo:.4g}, {hi:.4g}] m")
         object.__setattr__(self, "Ypref", yp)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import LifterError
+from ..errors import require, require_finite, require_positive
 
 HOLDS = ("mid", "start")  #: the ways a sampled controller can hold the plan's input
 
@@ -109,24 +109,18 @@ class MinEnergyPlan:
     a: float = 1.0
 
     def __post_init__(self):
-        for name in ("y0", "v0", "yT", "vT", "T", "a"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                    or not math.isfinite(value):
-                raise LifterError(f"minimum-energy plan: {name} must be a finite number, got {value!r}"[:200])
-        if self.T <= 0:
-            raise LifterError(f"minimum-energy plan: horizon T must be > 0, got {self.T}")
-        if self.a <= 0:
-            raise LifterError(f"minimum-energy plan: gain a must be > 0, got {self.a}")
+        for name in ("y0", "v0", "yT", "vT"):
+            require_finite(f"minimum-energy plan: {name}", getattr(self, name))
+        require_positive("minimum-energy plan: horizon T", self.T)
+        require_positive("minimum-energy plan: gain a", self.a)
         try:
             with np.errstate(all="ignore"):
                 values = (*self.C, self.energy)
         except (OverflowError, ZeroDivisionError):  # Python floats raise where numpy gives inf
             values = (math.inf,)
-        if not all(math.isfinite(v) for v in values):
-            raise LifterError(f"minimum-energy plan: the coefficients of Eq. 6 overflow: horizon T = {self.T:g} s "
-                              f"too short for y0 = {self.y0:g}, v0 = {self.v0:g}, yT = {self.yT:g}, vT = {self.vT:g}, "
-                              f"a = {self.a:g}")
+        require(all(math.isfinite(v) for v in values),
+                f"minimum-energy plan: the coefficients of Eq. 6 overflow: horizon T = {self.T:g} s too short for "
+                f"y0 = {self.y0:g}, v0 = {self.v0:g}, yT = {self.yT:g}, vT = {self.vT:g}, a = {self.a:g}")
 
     @property
     def C(self) -> tuple[float, float]:

@@ -1,10 +1,8 @@
 """Controller 2: steering the motor to a crank angle and speed at a given time (Section 3).
 
-The minimum-energy plan of Eqs. 6-8 for the nominal model a/s^2 (Eq. 2), applied to the plant
-a/(s(s+alpha)) (Eq. 9) by :func:`open_loop` (plan once), :func:`constant_horizon` (Fig. 5a) or
-:func:`shrinking_horizon` (Fig. 5b, Section 3.2: N updates, each over the remaining horizon), all
-through the sampled :class:`Controller2` (dh > ts, Section 3.1; 0 V after the target time).
-:data:`FIG6` and :data:`FIG7` are Section 3.3's scenarios.
+The minimum-energy plan of Eqs. 6-8 for the model a/s^2 (Eq. 2), on the plant a/(s(s+alpha))
+(Eq. 9): planned once (:func:`open_loop`), on a constant horizon (Fig. 5a) or on the shrinking one
+of Section 3.2 (Fig. 5b). :data:`FIG6` and :data:`FIG7` are Section 3.3's scenarios.
 """
 
 from __future__ import annotations
@@ -18,13 +16,11 @@ from ..errors import LifterError, require, require_choice, require_finite, requi
 from ..machine.motor import Motor
 from .min_energy import HOLDS, coefficients, held_input
 
-#: The longest run the three controllers make, in samples (a longer one would not fit in memory).
-_MAX_SAMPLES = 10_000_000
+_MAX_SAMPLES = 10_000_000  # the longest whole run of the motor, in samples
 _EPS = 1e-9
 _SCHEMES = ("classical", "constant", "shrinking")  # the three controllers of Fig. 5 (and Fig. 6)
 
-#: The value of pi the paper types in Section 3.3 ("y(0) = 6.28, 3.14*5.3 ..."). The presets use it
-#: so that they are the printed numbers; ``FIG6.with_(pi=math.pi)`` gives the exact multiples of pi.
+#: The value of pi the paper types in Section 3.3 ("y(0) = 6.28, 3.14*5.3 ..."), used by the presets.
 PRINTED_PI = 3.14
 
 
@@ -101,8 +97,7 @@ def _check_N(N) -> int:
 
 def _check_dh(dh, ts: float) -> float:
     """The paper's rule (Section 3.1, after the first Eq. 9): the update interval dh must exceed ts."""
-    dh = require_finite("update interval dh", dh)
-    require(dh > 0, f"update interval dh must be > 0, got {dh}")
+    dh = require_positive("update interval dh", dh)
     require(dh > ts * (1 + _EPS),
             f"update interval dh = {dh:g} s must be longer than the sampling time ts = {ts:g} s "
             "(Section 3.1: with dh = ts the last plans' coefficients blow up)")
@@ -118,18 +113,9 @@ def _n_samples(T: float, ts: float) -> int:
 
 
 class Controller2:
-    """Controller 2 as a sampled controller (Eqs. 6-8 re-planned from the measured state).
-
-    ``scheme`` sets the update instants: "classical" (one plan at ``t0``), "constant" (Fig. 5a:
-    every ``dh`` a plan of length ``horizon``) or "shrinking" (Fig. 5b: ``N`` updates, each over
-    ``t_final - t``); after ``t_final`` 0 V. It accepts ``dh <= ts`` (a hit can be predicted soon):
-    several update instants inside one sample then give one plan.
-
-    >>> c = Controller2(N=4, a_model=1.0, ts=0.005)
-    >>> c.start(0.0, (0.0, 0.0), 4 * 3.14, 5.3 * 3.14, 0.5)
-    >>> round(c.input(0.0, (0.0, 0.0)), 3)
-    232.856
-    """
+    """Controller 2 sampled (Eqs. 6-8 re-planned from the measured state; 0 V after ``t_final``): one
+    plan ("classical"), one every ``dh`` over ``horizon`` ("constant", Fig. 5a) or ``N`` over the time
+    left ("shrinking", Fig. 5b). Update instants inside one sample (``dh <= ts``) give one plan."""
 
     def __init__(self, N: int = 4, a_model: float = 1.0, ts: float = 0.005, hold: str = "mid",
                  scheme: str = "shrinking", dh: float | None = None, horizon: float | None = None):
@@ -143,8 +129,7 @@ class Controller2:
         self.horizon = None if horizon is None else require_positive("horizon", horizon)
         self.a_model = require_positive("a_model", a_model)
         self.ts = require_positive("ts", ts)
-        self._target = None
-        self._plan = None
+        self._target = self._plan = None
         self.replans: list[float] = []
 
     def start(self, t0: float, x0, yT: float, vT: float, t_final: float) -> None:
@@ -240,7 +225,6 @@ class Controller2Bank:
         self.active = np.zeros(n_runs, dtype=bool)
         self.t0, self.yT, self.vT = np.zeros(n_runs), np.zeros(n_runs), np.zeros(n_runs)
         self.tf = np.ones(n_runs)
-        self.done = np.zeros(n_runs, dtype=int)
         self.t_next = np.full(n_runs, np.inf)  #: the next update instant of each run [s]
         self.C1, self.C2, self.tp = np.zeros(n_runs), np.zeros(n_runs), np.zeros(n_runs)
 
@@ -248,7 +232,6 @@ class Controller2Bank:
         """New targets ``(yT, vT)`` at ``t_final`` for the runs ``runs``, planned from ``t0`` on."""
         self.active[runs] = True
         self.t0[runs], self.yT[runs], self.vT[runs], self.tf[runs] = t0, yT, vT, t_final
-        self.done[runs] = 0
         self.t_next[runs] = t0
 
     def input(self, t: float, theta, omega) -> np.ndarray:
@@ -262,13 +245,12 @@ class Controller2Bank:
             self.C1[r], self.C2[r] = coefficients(theta[r], omega[r], self.yT[r], self.vT[r], self.tf[r] - t,
                                                   self.a_model[r])
             self.tp[r] = t
-            self.done[r] = due
             self.t_next[r] = np.where(due < self.N, self.t0[r] + due * dh, np.inf)
         u = held_input(self.C1, self.C2, self.a_model, t - self.tp, self.ts, self.hold)
         return np.where(planning, u, 0.0)
 
 
-# ----- whole runs of the motor (the doors: a person gives the plant, the boundary values, T) -------
+# ----- whole runs of the motor ---------------------------------------------------------------------
 def _check_run(plant: Motor, x0, yT, vT, T) -> np.ndarray:
     """The checked initial state of a whole run (a LifterError naming the bad argument)."""
     require(isinstance(plant, Motor), "plant must be a lifter_lib.machine.motor.Motor")
@@ -280,14 +262,13 @@ def _check_run(plant: Motor, x0, yT, vT, T) -> np.ndarray:
             f"x0 must be two finite numbers (angle, speed), got {x0!r}"[:200])
     require_finite("target angle yT", yT)
     require_finite("target speed vT", vT)
-    T = require_finite("horizon T", T)
-    require(T > 0, f"horizon T must be > 0, got {T}")
-    _n_samples(T, plant.ts)
+    _n_samples(require_positive("horizon T", T), plant.ts)
     return x
 
 
-def _run(plant: Motor, x0, yT, vT, T, controller: Controller2) -> MotorRun:
-    """Drive ``plant`` from ``x0`` for ``T`` with ``controller``, one held sample at a time."""
+def _run(plant: Motor, x0, yT, vT, T, a_model, hold, **scheme) -> MotorRun:
+    """Drive ``plant`` from ``x0`` for ``T`` with a :class:`Controller2`, one held sample at a time."""
+    controller = Controller2(a_model=plant.a if a_model is None else a_model, ts=plant.ts, hold=hold, **scheme)
     n = _n_samples(T, plant.ts)
     Ad, Bd = plant.discrete
     x = np.empty((n + 1, 2))
@@ -329,9 +310,7 @@ def open_loop(plant: Motor, x0, yT, vT, T, *, a_model: float | None = None, hold
     >>> len(run.replans), round(run.final_speed_error, 3)
     (1, -3.527)
     """
-    x0 = _check_run(plant, x0, yT, vT, T)
-    c = Controller2(a_model=plant.a if a_model is None else a_model, ts=plant.ts, hold=hold, scheme="classical")
-    return _run(plant, x0, yT, vT, T, c)
+    return _run(plant, _check_run(plant, x0, yT, vT, T), yT, vT, T, a_model, hold, scheme="classical")
 
 
 def constant_horizon(plant: Motor, x0, yT, vT, T, *, horizon: float | None = None, dh: float,
@@ -342,24 +321,17 @@ def constant_horizon(plant: Motor, x0, yT, vT, T, *, horizon: float | None = Non
     horizon = float(T) if horizon is None else require_finite("horizon", horizon)
     dh = _check_dh(dh, plant.ts)
     require(horizon >= dh, f"horizon = {horizon:g} s must be at least the update interval dh = {dh:g} s")
-    c = Controller2(a_model=plant.a if a_model is None else a_model, ts=plant.ts, hold=hold, scheme="constant",
-                    dh=dh, horizon=horizon)
-    return _run(plant, x0, yT, vT, T, c)
+    return _run(plant, x0, yT, vT, T, a_model, hold, scheme="constant", dh=dh, horizon=horizon)
 
 
 def shrinking_horizon(plant: Motor, x0, yT, vT, T, *, N: int, a_model: float | None = None,
                       hold: str = "mid") -> MotorRun:
     """The paper's receding horizon (Fig. 5b, Section 3.2): at each of ``N`` update instants
-    ``i T/N`` Eq. 6 is solved again over the remaining horizon (``T/N`` > ts, Section 3.1).
-
-    >>> run = shrinking_horizon(Motor(a=1.0, alpha=0.3, ts=0.005), (0.0, 0.0), 4 * 3.14, 5.3 * 3.14, 0.5, N=4)
-    >>> len(run.replans), round(run.final_speed_error, 3)
-    (4, -0.968)
-    """
+    ``i T/N`` Eq. 6 is solved again over the remaining horizon (``T/N`` > ts, Section 3.1)."""
     x0 = _check_run(plant, x0, yT, vT, T)
-    c = Controller2(N=N, a_model=plant.a if a_model is None else a_model, ts=plant.ts, hold=hold)
-    _check_dh(T / c.N, plant.ts)
-    return _run(plant, x0, yT, vT, T, c)
+    N = _check_N(N)
+    _check_dh(T / N, plant.ts)
+    return _run(plant, x0, yT, vT, T, a_model, hold, N=N)
 
 
 # ----- the scenarios of Section 3.3 ----------------------------------------------------------------

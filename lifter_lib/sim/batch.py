@@ -1,8 +1,5 @@
-"""Many closed-loop runs at once: the batched ball-lifting simulator (beyond the paper).
-
-The steps of :func:`lifter_lib.sim.simulator.simulate` with every quantity an array over runs; for
-the same :class:`LiftingSetup` it gives the same collision table to the root-finding tolerance.
-It has no open control, air drag or custom Controller 1; it adds ``input_delay``.
+"""Many closed-loop runs at once (beyond the paper): the steps of :func:`~lifter_lib.sim.simulate`
+on arrays over runs, without open control, air drag or parts of the user's; it adds ``input_delay``.
 """
 
 from __future__ import annotations
@@ -20,16 +17,13 @@ from ..control.controller1 import step as controller1_step
 from ..control.rhc import Controller2Bank
 from ..errors import LifterError, require, require_int
 from ..machine.linkage import plate_state
-from ..machine.motor import propagate_crank, zoh_matrices
+from ..machine.motor import propagate_crank
 from .simulator import Collisions, LiftingSetup
 from .stages import LostReason, _apply_hit, _hit_outcome, _sense_hit, plate_at
 
-#: LiftingSetup fields that may differ between the runs of one batch
-PER_RUN = ("e_real", "mass_ratio_real", "release_height", "theta0", "a_model", "mic_jitter", "pot_noise",
-           "seed")
-#: Controller1Params fields that may differ between runs
+#: The fields of LiftingSetup, of its Controller1Params and of its Motor that may differ between runs
+PER_RUN = ("e_real", "mass_ratio_real", "release_height", "theta0", "a_model", "mic_jitter", "pot_noise", "seed")
 PER_RUN_C1 = ("e", "Kp", "Ki", "Kpy", "Kiy", "gain_units")
-#: Motor fields that may differ between runs
 PER_RUN_MOTOR = ("a", "alpha", "u_max")
 
 _COLS = tuple(f.name for f in fields(Collisions))
@@ -62,11 +56,9 @@ class BatchResult:
         """Mean apex [m] of the flights whose apex lies in [t_from, t_to] [s], per run (NaN if none or lost)."""
         ap, at = self.columns["apex"], self.columns["apex_time"]
         m = (at >= t_from) & (at <= t_to)
-        cnt = m.sum(axis=1)
-        s = np.where(m, ap, 0.0).sum(axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            out = s / cnt
-        out[(cnt == 0) | self.lost] = np.nan
+        with np.errstate(invalid="ignore"):  # no apex in the window: 0 / 0
+            out = np.where(m, ap, 0.0).sum(axis=1) / m.sum(axis=1)
+        out[self.lost] = np.nan
         return out
 
 
@@ -90,9 +82,8 @@ def _shared_check(setups) -> LiftingSetup:
 
 def simulate_batch(setups: Sequence[LiftingSetup], *, input_delay: int = 0,
                    progress: Callable[[int, int], None] | None = None) -> BatchResult:
-    """Run every setup together: :func:`~lifter_lib.sim.simulate`'s steps (Sections 4-5) on arrays
-    over runs, for Controller 1 without air drag (the same collision tables to the root-finding
-    tolerance).
+    """Run every setup together: :func:`~lifter_lib.sim.simulate` (Sections 4-5) on arrays over runs,
+    the same collision tables to the root-finding tolerance.
 
     Parameters
     ----------
@@ -147,15 +138,12 @@ class _Batch:
         self.a, self.alpha = arr(lambda s: s.motor.a), arr(lambda s: s.motor.alpha)
         self.u_max = arr(lambda s: np.inf if s.motor.u_max is None else s.motor.u_max)
         self.ctrl2 = Controller2Bank(R, int(s0.N), arr(lambda s: float(s.a_model or s.motor.a)), self.ts, s0.hold)
-        # the exact ZOH matrices, one per distinct (a, alpha)
-        zoh = {key: zoh_matrices(key[0], key[1], self.ts) for key in {(s.motor.a, s.motor.alpha) for s in setups}}
-        self.Ad = np.array([zoh[(s.motor.a, s.motor.alpha)][0] for s in setups])
-        self.Bd = np.array([zoh[(s.motor.a, s.motor.alpha)][1] for s in setups])
+        self.Ad = np.array([s.motor.discrete[0] for s in setups])
+        self.Bd = np.array([s.motor.discrete[1] for s in setups])
         self.n_samples = int(round(s0.duration / self.ts))
         self.max_hits = int(s0.duration / 0.05) + 60
         self._noise(setups, arr(lambda s: s.mic_jitter), arr(lambda s: s.pot_noise))
-        self.th = arr(lambda s: s.theta_start)
-        self.om = np.zeros(R)
+        self.th, self.om = arr(lambda s: s.theta_start), np.zeros(R)
         self.tb, self.hb, self.vb = np.zeros(R), arr(lambda s: float(s.release_height)), np.zeros(R)
         self.t_up, self.t_down = self.ball.above(self.hb, self.vb, self.top)
         y0 = plate_at(self.th, self.om, 0.0, 0.0, self.a, self.alpha, self.dims, self.y_min)[0]
@@ -164,13 +152,9 @@ class _Batch:
                         "sum_eT": np.zeros(R), "sum_ey": np.zeros(R)}
         self.ubuf = np.zeros((input_delay + 1, R))
         self.cols = {name: np.full((R, self.max_hits), np.nan) for name in _COLS}
-        self.n_hits = np.zeros(R, dtype=int)
-        self.alive = np.ones(R, dtype=bool)
-        self.lost_time = np.full(R, np.nan)
-        self.lost_code = np.zeros(R, dtype=int)
-        self.t_last_hit = np.full(R, -1.0)
-        self.lo = np.zeros(R)
-        self.hits_here = np.zeros(R, dtype=int)
+        self.n_hits, self.hits_here = np.zeros(R, dtype=int), np.zeros(R, dtype=int)
+        self.alive, self.lost_time, self.lost_code = np.ones(R, dtype=bool), np.full(R, np.nan), np.zeros(R, dtype=int)
+        self.t_last_hit, self.lo = np.full(R, -1.0), np.zeros(R)
 
     def _noise(self, setups, jitter, pot) -> None:
         """Each noisy run's normal draws, in the scalar simulator's order (jitter, then pot, per hit)."""
@@ -233,8 +217,7 @@ class _Batch:
                 return hb - yp, vb - vp
 
             tc, below = next_hits(g, self.lo[c], np.full(c.size, te), self.s0.xtol)
-            if np.any(below):
-                self._lose(c[below], tc[below], LostReason.FELL)
+            self._lose(c[below], tc[below], LostReason.FELL)
             hit = ~below & np.isfinite(tc)
             if not np.any(hit):
                 return
@@ -274,8 +257,7 @@ class _Batch:
         self.n_hits[c] += 1
         self.hits_here[c] += 1
         outcome = _hit_outcome(vout, vpl, apex, self.hits_here[c], s0.ceiling)
-        if np.any(outcome):
-            self._lose(c[outcome > 0], tc[outcome > 0], outcome[outcome > 0])
+        self._lose(c[outcome > 0], tc[outcome > 0], outcome[outcome > 0])
         go = outcome == LostReason.NONE
         if np.any(go):
             self._controller1(c[go], tc[go], tm[go], ym[go], vpl[go], thc[go], omc[go], Hr[go], slot[go], te)
@@ -287,21 +269,19 @@ class _Batch:
                                tm, ym, vpl, thc, omc, Hr, e=self.e_nom[c], **{n: g[c] for n, g in self.gains.items()},
                                plate_units=self.plate_units[c], c1=self.c1)
         fail = out["fail"]
-        if np.any(fail):
-            codes = np.where(fail == Failure.NO_ROOT, LostReason.NO_ROOT, LostReason.NOT_AFTER)
-            self._lose(c[fail > 0], tc[fail > 0], codes[fail > 0])
+        codes = np.where(fail == Failure.NO_ROOT, LostReason.NO_ROOT, LostReason.NOT_AFTER)
+        self._lose(c[fail > 0], tc[fail > 0], codes[fail > 0])
         ok = fail == Failure.NONE
-        co, slot = c[ok], slot[ok]
+        c, tc, slot = c[ok], tc[ok], slot[ok]
+        out = {name: value[ok] for name, value in out.items()}
         for name in st:
-            st[name][co] = out[name][ok]
-        for name in ("Y_ref", "V_ref"):
-            self.cols[name][co, slot] = out[name][ok]
-        self.cols["predicted_next_time"][co, slot] = out["t_hit"][ok]
-        early = out["t_hit"][ok] <= te + self.ts
-        if np.any(early):
-            self._lose(co[early], tc[ok][early], LostReason.EARLY)
-        start = ~early
-        self.ctrl2.start(co[start], te, out["M_ref"][ok][start], out["Vm_ref"][ok][start], out["t_hit"][ok][start])
+            st[name][c] = out[name]
+        for column, name in (("Y_ref", "Y_ref"), ("V_ref", "V_ref"), ("predicted_next_time", "t_hit")):
+            self.cols[column][c, slot] = out[name]
+        early = out["t_hit"] <= te + self.ts
+        self._lose(c[early], tc[early], LostReason.EARLY)
+        go = ~early
+        self.ctrl2.start(c[go], te, out["M_ref"][go], out["Vm_ref"][go], out["t_hit"][go])
 
 
 def vary(base: LiftingSetup, **per_run) -> list[LiftingSetup]:

@@ -1,11 +1,8 @@
 """The ball-and-plate hybrid simulator (Sections 2.2 and 5, Figs. 3-4 and 9-11).
 
-Motor (the exact discretisation of Eq. 9) and ball advance one sample ``ts`` at a time under a
-held input from Controller 2 or open control. A sample with the ball above the whole stroke is
-skipped; otherwise :func:`lifter_lib.ball.hits.next_hit` finds every hit of the exact flight on
-the plate (Eq. 1), the impact law (Eq. 12/13) uses the *real* restitution, and Controller 1 (the
-*nominal* one) sets the next targets. Statuses: "lifting" (two hits or more), "not hit", "hit
-once", "resting" (open control) or "lost" with its time and reason.
+Motor (Eq. 9 under a zero-order hold) and ball advance one sample at a time. Where the ball can
+reach the plate, :func:`lifter_lib.ball.hits.next_hit` finds every hit of the exact flight (Eq. 1),
+the impact law (Eq. 12/13) uses the *real* restitution and Controller 1 the *nominal* one.
 """
 
 from __future__ import annotations
@@ -44,7 +41,7 @@ from .stages import LostReason, _apply_hit, _hit_outcome, _sense_hit, plate_at
 SECTION5_HR = ((0.0, 0.25), (8.0, 0.4))
 #: The longest run [s] a setup (and the command line) accepts: about a minute of computing.
 MAX_DURATION = 600.0
-#: The statuses of a run (:attr:`SimResult.status`).
+#: The statuses of a run: two hits or more, none, one, at rest on the plate (open control), lost.
 STATUSES = ("lifting", "not hit", "hit once", "resting", "lost")
 
 
@@ -56,42 +53,27 @@ class LiftingSetup:
     ----------
     duration : float
         [s], at most :data:`MAX_DURATION`.
-    controller : {"controller1", "open"}
+    controller, crank_speed : {"controller1", "open"}, float
         Controller 1 (Section 4) or open control (Section 2.2) at ``crank_speed`` [rad/s].
-    c1 : Controller1Params
-        Controller 1's parameters (nominal e, gains, options).
-    hr : tuple
-        ((t_from, Hr), ...): Hr applies for t > t_from (first from t = 0).
+    c1, hr : Controller1Params, tuple
+        Controller 1's parameters, and ``((t_from, Hr), ...)``: Hr applies for t > t_from.
     e_real, mass_ratio_real : float
         The real restitution (Section 5: nominal 0.65 - 0.02) and m/M of the real impact (0: the
         stiff drive of Eq. 13; Eq. 12 otherwise).
-    ball : Ball
-        The ball (drag off, as the paper).
-    release_height : float
-        [m above the plate's lowest point].
+    ball, release_height : Ball, float
+        The ball (drag off, as the paper), released at rest [m above the plate's lowest point].
     motor : Motor
         The plant a/(s(s+alpha)), alpha 0.3, ts 5 ms.
-    a_model : float | None
-        Controller 2's gain a (None = the plant's).
-    N : int
-        Controller 2's division number.
-    hold, after_final : str
-        How Controller 2 holds its plan over a sample (:func:`~lifter_lib.control.min_energy.held_input`),
-        and what it does after its target time ("hold-speed": coast).
-    plate_start : {"bottom", "Ypref"}
-        Where the plate rests before the release.
-    crank_speed : float
-        Open control's constant crank speed [rad/s].
-    theta0 : float | None
-        Initial crank angle [rad]; None = from plate_start.
-    mic_rate : float | None
-        Microphone sample rate [Hz] (None = exact times).
-    mic_jitter, pot_noise, seed : float, float, int
-        Std of the microphone's timing jitter [s] and of the potentiometer's noise [m]; their seed.
-    ceiling : float
-        The run is lost if an apex exceeds this [m].
-    xtol : float
-        Collision-time tolerance [s], at most 1e-6.
+    a_model, N, hold, after_final : float | None, int, str, str
+        Controller 2's gain a (None = the plant's), division number, hold over a sample
+        (:func:`~lifter_lib.control.min_energy.held_input`), and "hold-speed": coast after its target.
+    plate_start, theta0 : {"bottom", "Ypref"}, float | None
+        Where the plate rests before the release, or the initial crank angle [rad].
+    mic_rate, mic_jitter, pot_noise, seed : float | None, float, float, int
+        The microphone's sample rate [Hz] (None: exact times) and timing jitter [s], the
+        potentiometer's noise [m] (standard deviations), and their seed.
+    ceiling, xtol : float
+        The run is lost if an apex exceeds ``ceiling`` [m]; the collision-time tolerance [s] (<= 1e-6).
     """
 
     duration: float = 16.0
@@ -118,44 +100,36 @@ class LiftingSetup:
     xtol: float = 1e-13
 
     def __post_init__(self):
-        require(isinstance(self.c1, Controller1Params), "c1 must be a Controller1Params")
-        require(isinstance(self.ball, Ball), "ball must be a lifter_lib.ball.Ball")
-        require(isinstance(self.motor, Motor), "motor must be a lifter_lib.machine.motor.Motor")
-        require_choice("controller", self.controller, ("controller1", "open"))
-        require_choice("plate_start", self.plate_start, ("bottom", "Ypref"))
-        require_choice("hold", self.hold, HOLDS)
-        require_choice("after_final", self.after_final, ("hold-speed",))
+        for name, cls in (("c1", Controller1Params), ("ball", Ball), ("motor", Motor)):
+            require(isinstance(getattr(self, name), cls), f"{name} must be a {cls.__name__}")
+        for name, choices in (("controller", ("controller1", "open")), ("plate_start", ("bottom", "Ypref")),
+                              ("hold", HOLDS), ("after_final", ("hold-speed",))):
+            require_choice(name, getattr(self, name), choices)
         ts, ceiling = self.motor.ts, require_positive("ceiling", self.ceiling)
         d = require_positive("duration", self.duration)
         require(d <= MAX_DURATION, f"duration must be at most {MAX_DURATION:g} s, got {d:g}")
         require(d >= ts, f"duration = {d:g} s is shorter than one sample (ts = {ts:g} s)")
-        self._set("duration", d)
-        self._set("hr", self._checked_hr())
+        hr = self._checked_hr()
         e = require_finite("e_real", self.e_real)
         require(0.0 <= e <= 1.0, f"real restitution e_real must be in [0, 1], got {e}")
-        self._set("e_real", e)
-        require(require_finite("mass_ratio_real", self.mass_ratio_real) >= 0,
-                f"mass_ratio_real must be >= 0, got {self.mass_ratio_real}")
         rh = require_finite("release_height", self.release_height)
         require(0.0 < rh < ceiling, f"release_height must be in (0, {ceiling:g}) m, got {rh:g}")
-        self._set("N", require_int("N", self.N, lo=1))
-        self._set("seed", require_int("seed", self.seed, lo=0))
         w = require_finite("crank_speed", self.crank_speed)
         require(abs(w) * ts <= math.pi, f"crank_speed = {w:g} rad/s turns the crank more than half a revolution "
                                         f"per sample (ts = {ts:g} s): at most {math.pi / ts:.4g} rad/s")
+        for name in ("mass_ratio_real", "mic_jitter", "pot_noise"):
+            require(require_finite(name, getattr(self, name)) >= 0, f"{name} must be >= 0, got {getattr(self, name)}")
         for name in ("a_model", "mic_rate"):
             if getattr(self, name) is not None:
                 require_positive(name, getattr(self, name))
         if self.theta0 is not None:
             require_finite("theta0", self.theta0)
-        for name in ("mic_jitter", "pot_noise"):
-            require(require_finite(name, getattr(self, name)) >= 0, f"{name} must be >= 0")
         x = require_positive("xtol", self.xtol)
         require(x <= 1e-6, f"xtol must be <= 1e-6 s (the simulator promises 1 us), got {x:g}")
-
-    def _set(self, name, value):
-        """Set a field of the frozen setup (its checked value)."""
-        object.__setattr__(self, name, value)
+        checked = {"duration": d, "hr": hr, "e_real": e, "N": require_int("N", self.N, lo=1),
+                   "seed": require_int("seed", self.seed, lo=0)}
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     def _checked_hr(self) -> tuple:
         """``hr`` as checked (time, height) pairs: from t = 0, increasing, above Y_pref, below the ceiling."""
@@ -202,25 +176,8 @@ class LiftingSetup:
 
 @dataclass(frozen=True)
 class Collisions:
-    """The collision table: one entry per hit, in order (arrays of equal length).
-
-    Attributes
-    ----------
-    time, measured_time : np.ndarray
-        The exact hit time and the microphone's [s].
-    hit_height, plate_speed : np.ndarray
-        The plate's (= the ball's) height [m] and the plate's speed [m/s] at the hit.
-    ball_speed_before, ball_speed_after : np.ndarray
-        [m/s] (before: negative, falling).
-    predicted_next_time, actual_next_time : np.ndarray
-        Controller 1's t(k) + T_ref(k+1) (NaN for open control) and the next hit's time (NaN for
-        the last) [s].
-    apex, apex_time : np.ndarray
-        The highest point of the flight that follows [m] and its time [s].
-    Hr, Y_ref, V_ref : np.ndarray
-        The desired height in force [m] (NaN for open control) and Controller 1's targets for
-        the next hit [m, m/s].
-    """
+    """The collision table, one entry per hit [s, m, m/s]: Controller 1's columns (prediction, Hr and
+    targets) are NaN for open control, ``actual_next_time`` for the last hit."""
 
     time: np.ndarray
     measured_time: np.ndarray
@@ -339,8 +296,8 @@ def _heights(t, segments, ball) -> np.ndarray:
 
 
 def _student_part(name: str, fn, n: int):
-    """``fn``, a part of the user's (``flight``, ``impact``), with its answer made ``n`` floats (one for
-    ``n = 1``); a LifterError naming the part when it returns None, the wrong count or NaN. None stays None."""
+    """``fn``, a part of the user's (``flight``, ``impact``, ``plate``), made to return ``n`` finite
+    floats (one for ``n = 1``) or raise a LifterError naming the part. None stays None."""
     if fn is None:
         return None
 
@@ -351,8 +308,9 @@ def _student_part(name: str, fn, n: int):
         except (TypeError, ValueError):
             vals = []
         if len(vals) != n or not all(math.isfinite(x) for x in vals):
+            what = repr(out) if len(vals) == n else _what(out)
             want = "a number" if n == 1 else f"{n} numbers"
-            raise LifterError(f"{name} returned {out!r}"[:80] + f" for the arguments {args!r}"[:100] + f"; it must return {want}")
+            raise LifterError(f"{name} returned {what}"[:80] + f" for the arguments {args!r}"[:100] + f"; it must return {want}")
         return vals[0] if n == 1 else tuple(vals)
 
     return part
@@ -372,14 +330,13 @@ class _Run:
         self.rng = np.random.default_rng(s.seed)
         self.open_control = s.controller == "open"
         self.controller1 = next_targets if controller1 is None else controller1
-        self.own_flight, self.impact, self.hit_finder = _student_part("flight", flight, 2), impact or _impact, hit_finder
-        if impact is not None:
-            self.impact = _student_part("impact", impact, 1)
+        self.own_flight, self.hit_finder = _student_part("flight", flight, 2), hit_finder
+        self.impact = _impact if impact is None else _student_part("impact", impact, 1)
         self.th = s.theta_start
         self.om = float(s.crank_speed) if self.open_control else 0.0
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
-        self.own_ctrl2, self.own_plate = controller2, plate
+        self.own_ctrl2, self.own_plate = controller2, _student_part("plate", plate, 2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
         self.c1state = Controller1State.at_release(0.0, float(s.release_height))
         self.rows = []  # the collision table, one row per hit in the order of _COLUMNS
@@ -412,21 +369,8 @@ class _Run:
     def _plate(self, t0: float, u: float, t: float):
         """The plate's displacement and speed at ``t`` in the sample that started at ``t0``."""
         if self.own_plate is not None:
-            return self._own_plate(*propagate_crank(self.th, self.om, u, t - t0, self.a, self.alpha))
+            return self.own_plate(*propagate_crank(self.th, self.om, u, t - t0, self.a, self.alpha))
         return plate_at(self.th, self.om, u, t - t0, self.a, self.alpha, self.dims, self.y_min)
-
-    def _own_plate(self, th: float, om: float):
-        """The user's plate ``plate(theta, omega) -> (Y, V)``, its answer checked."""
-        out = self.own_plate(th, om)
-        try:
-            Y, V = (float(v) for v in out)
-        except (TypeError, ValueError):
-            raise LifterError(f"plate returned {_what(out)} for theta = {th:.6g} rad, omega = {om:.6g} rad/s; "
-                              "it must return (Y, V), two numbers [m, m/s]") from None
-        if not (math.isfinite(Y) and math.isfinite(V)):
-            raise LifterError(f"plate returned ({Y!r}, {V!r}) for theta = {th:.6g} rad, omega = {om:.6g} rad/s; "
-                              "Y and V must be finite numbers")
-        return Y, V
 
     def _gap(self, t0: float, u: float):
         """The gap ball - plate and its rate in the sample from ``t0`` (the current flight)."""
@@ -463,8 +407,8 @@ class _Run:
 
     def _own_input(self, th: float, om: float) -> float:
         """One sample's input from the user's Controller 2 (the protocol of :func:`simulate`)."""
-        x = np.array([th, om])
-        if self.c2_target is not None:  # Controller 1 has just set a target: a new generator
+        x, first = np.array([th, om]), self.c2_target is not None
+        if first:  # Controller 1 has just set a target: a new generator
             t0, yT, vT, tf = self.c2_target
             self.c2_target = None
             s = self.s
@@ -474,9 +418,7 @@ class _Run:
                                   "`x = yield u` inside) that yields one input per sample")
             if self.gen is not None:
                 self.gen.close()
-            self.gen, first = gen, True
-        else:
-            first = False
+            self.gen = gen
         if self.gen is None:
             return 0.0
         try:
@@ -487,11 +429,10 @@ class _Run:
         try:
             value = float(u)
         except (TypeError, ValueError):
-            raise LifterError(f"controller2 yielded {_what(u)} at t = {self._k * self.ts:.4f} s; it must yield "
-                              "one number, the input [V] for the sample") from None
+            value = math.nan
         if not math.isfinite(value):
-            raise LifterError(f"controller2 yielded {value!r} at t = {self._k * self.ts:.4f} s; "
-                              "the input must be a finite number [V]")
+            raise LifterError(f"controller2 yielded {_what(u)} at t = {self._k * self.ts:.4f} s; it must yield "
+                              "one finite number, the input [V] for the sample")
         return value
 
     def run(self) -> SimResult:
@@ -579,7 +520,7 @@ class _Run:
             yc, vpl = plate_state(thc, omc, *self.dims)
             yc -= self.y_min
         else:
-            yc, vpl = self._own_plate(thc, omc)
+            yc, vpl = self.own_plate(thc, omc)
         vin = self._ball(tc)[1]
         vout, apex, t_apex = _apply_hit(vpl, vin, yc, s.e_real, s.mass_ratio_real, self.ball, self.impact)
         if not math.isfinite(vout):
@@ -636,7 +577,7 @@ class _Run:
         if self.own_plate is None:
             plate = plate_motion(TH, 0.0, 0.0, *self.dims)[0] - self.y_min
         else:
-            plate = np.array([self._own_plate(th, 0.0)[0] for th in TH])
+            plate = np.array([self.own_plate(th, 0.0)[0] for th in TH])
         ball = _heights(t, self.segments, self.ball)
         for t_rest in self.rest_from:  # a resting ball rides the plate until its next flight
             nxt = [seg[0] for seg in self.segments if seg[0] > t_rest]
@@ -696,15 +637,11 @@ def simulate(setup: LiftingSetup | None = None, *, controller1=None, controller2
         ``controller1(state, measurement, params) -> (targets, new_state)``, the signature of
         :func:`lifter_lib.control.controller1.next_targets` (the default).
     controller2 : callable, optional
-        Controller 2 as a generator function (the protocol): after each hit, from the next sample
-        ``t0`` on, the simulator calls ``controller2(t0, x0, yT, vT, t_final, N=setup.N,
-        a_model=..., ts=...)`` with the crank's measured state ``x0 = (angle, speed)`` then and
-        Controller 1's targets (``M_ref``, ``Vm_ref`` at ``t_hit``); the generator yields the input
-        [V] of each sample and receives the next sample's measured state (``x = yield u``); once it
-        returns, the input is 0 V until the next target.
+        A generator function ``controller2(t0, x0, yT, vT, t_final, N=..., a_model=..., ts=...)``,
+        started at the sample after each hit from the crank's state ``x0`` towards Controller 1's
+        targets; it yields each sample's input [V] and receives the next state (``x = yield u``).
     plate : callable, optional
-        Eq. 1 of the crank: ``plate(theta, omega) -> (Y, V)``, the plate's displacement above the
-        stroke's lowest point [m] and its speed [m/s] (default: the setup's linkage).
+        Eq. 1: ``plate(theta, omega) -> (Y, V)`` above the stroke's lowest point [m, m/s].
     flight : callable, optional
         The drag-free flight ``flight(h0, v0, t) -> (h, v)`` (:func:`lifter_lib.ball.flight`).
     impact : callable, optional
@@ -720,10 +657,8 @@ def simulate(setup: LiftingSetup | None = None, *, controller1=None, controller2
     Raises
     ------
     LifterError
-        A part is not a function, ``flight`` is given with air drag, or a part returns a value the
-        loop cannot use (a hit outside its interval, a non-finite launch speed, a plate that is not
-        two finite numbers, a controller2 that is not a generator or yields no finite number); the
-        message names the part.
+        A part that is not a function or returns what the loop cannot use, or ``flight`` with air
+        drag; the message names the part.
 
     Examples
     --------

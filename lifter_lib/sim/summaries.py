@@ -39,14 +39,11 @@ class PhaseSummary:
         """True when the window was fully simulated and holds apexes (status ``"measured"``)."""
         return self.status == "measured"
 
-    def _triple(self) -> tuple[float, float, float]:
-        return (self.hr, self.mean_apex, self.error)
-
-    def __iter__(self):
-        return iter(self._triple())
+    def __iter__(self):  # unpacks as (Hr, mean apex, Hr - mean apex)
+        return iter((self.hr, self.mean_apex, self.error))
 
     def __getitem__(self, i):
-        return self._triple()[i]
+        return tuple(self)[i]
 
     def __len__(self) -> int:
         return 3
@@ -118,8 +115,7 @@ def phase_peak_errors(result: SimResult, window: float = WINDOW) -> list[PhaseSu
     Returns
     -------
     list of PhaseSummary
-        :func:`phase_summaries` without the phases that start after the run ends; check
-        ``.status`` (``"short"``, ``"no data"``) before comparing a phase with the paper.
+        Check ``.status`` (``"short"``, ``"no data"``) before comparing a phase with the paper.
 
     Examples
     --------
