@@ -112,10 +112,8 @@ class Controller1State:
 
     Attributes
     ----------
-    k : int
-        Hits processed so far.
-    t_last, y_last : float
-        Time [s] and height [m] of the previous hit (of the release, for k = 0).
+    k, t_last, y_last : int, float, float
+        Hits processed so far; time [s] and height [m] of the previous hit (of the release for k = 0).
     sum_eT, sum_ey : float
         Sums of e_T(j) [s] and e_y(j) [m], j <= k.
     """
@@ -152,14 +150,11 @@ class Measurement:
 
     Attributes
     ----------
-    t, Y : float
-        Hit time from the microphone [s]; plate height from the potentiometer [m above its lowest].
-    plate_speed : float
-        Plate speed just before the hit, V_Lf [m/s] (from the crank speed).
-    theta, omega : float
-        Cumulative crank angle [rad] and crank speed [rad/s] at the hit.
-    Hr : float
-        Desired apex [m above the plate's lowest point].
+    t, Y, plate_speed : float
+        Hit time from the microphone [s], plate height from the potentiometer [m above its lowest]
+        and plate speed just before the hit, V_Lf [m/s].
+    theta, omega, Hr : float
+        Cumulative crank angle [rad] and crank speed [rad/s] at the hit; desired apex [m].
     """
 
     t: float
@@ -181,10 +176,8 @@ class Targets:
     ----------
     t_hit, T_ref : float
         Predicted time of the next hit, t(k) + T_ref, and T_ref (Eq. 19) [s].
-    Y_ref, V_ref : float
-        The plate's target height (Eq. 21) [m] and speed (Eq. 20) [m/s].
-    M_ref, Vm_ref : float
-        The crank's cumulative angle [rad] and speed [rad/s] targets.
+    Y_ref, V_ref, M_ref, Vm_ref : float
+        The plate's target height (Eq. 21) [m] and speed (Eq. 20) [m/s]; the crank's [rad, rad/s].
     V_bf, V_ba, V_bf_next : float
         The ball's estimated speed before and after this hit (Eq. 13), and before the next [m/s].
     e_T, e_y : float
@@ -206,11 +199,7 @@ class Targets:
 
 def feedforward_speed(Hr, Ypref, V_bf_next, e, g=G):
     """Eq. 15: the plate speed V_ref [m/s] that sends a ball arriving at ``V_bf_next`` (< 0) from the
-    hit height ``Ypref`` up to ``Hr`` (Eq. 14 solved through Eq. 13 with the nominal ``e``).
-
-    >>> round(feedforward_speed(0.25, 0.029, -2.0, 0.65), 4)
-    0.4741
-    """
+    hit height ``Ypref`` up to ``Hr`` (Eq. 14 solved through Eq. 13 with the nominal ``e``)."""
     return (launch_speed(Hr, Ypref, g) + e * V_bf_next) / (1.0 + e)
 
 

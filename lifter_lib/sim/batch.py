@@ -18,15 +18,13 @@ from ..control.rhc import Controller2Bank
 from ..errors import LifterError, require, require_int
 from ..machine.linkage import plate_state
 from ..machine.motor import propagate_crank
-from .simulator import Collisions, LiftingSetup
+from .simulator import _COLUMNS, Collisions, LiftingSetup
 from .stages import LostReason, _apply_hit, _hit_outcome, _sense_hit, plate_at
 
 #: The fields of LiftingSetup, of its Controller1Params and of its Motor that may differ between runs
 PER_RUN = ("e_real", "mass_ratio_real", "release_height", "theta0", "a_model", "mic_jitter", "pot_noise", "seed")
 PER_RUN_C1 = ("e", "Kp", "Ki", "Kpy", "Kiy", "gain_units")
 PER_RUN_MOTOR = ("a", "alpha", "u_max")
-
-_COLS = tuple(f.name for f in fields(Collisions))
 
 
 @dataclass(frozen=True)
@@ -46,7 +44,7 @@ class BatchResult:
     def collisions(self, i: int) -> Collisions:
         """Run ``i``'s collision table, in the scalar simulator's form."""
         n = int(self.n_hits[i])
-        return Collisions(**{k: self.columns[k][i, :n].copy() for k in _COLS})
+        return Collisions(**{k: self.columns[k][i, :n].copy() for k in _COLUMNS})
 
     def lost_reason(self, i: int) -> str:
         """Why run ``i`` was lost, in words ("" if it was not)."""
@@ -151,7 +149,7 @@ class _Batch:
         self.c1state = {"k": np.zeros(R, dtype=int), "t_last": np.zeros(R), "y_last": self.hb.copy(),
                         "sum_eT": np.zeros(R), "sum_ey": np.zeros(R)}
         self.ubuf = np.zeros((input_delay + 1, R))
-        self.cols = {name: np.full((R, self.max_hits), np.nan) for name in _COLS}
+        self.cols = {name: np.full((R, self.max_hits), np.nan) for name in _COLUMNS}
         self.n_hits, self.hits_here = np.zeros(R, dtype=int), np.zeros(R, dtype=int)
         self.alive, self.lost_time, self.lost_code = np.ones(R, dtype=bool), np.full(R, np.nan), np.zeros(R, dtype=int)
         self.t_last_hit, self.lo = np.full(R, -1.0), np.zeros(R)

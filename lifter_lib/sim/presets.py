@@ -10,9 +10,8 @@ from .simulator import LiftingSetup
 
 PRESETS = ("fig9", "fig10", "fig11", "open-loop")
 
-#: open control's crank speed [rad/s] and release height [m]: inside the range where the bounce
-#: settles (found by the scan of Chapter 5, like the paper's "trial and error"), one revolution
-#: per bounce. From higher releases the same speed can end in small hops instead (Chapter 5).
+#: open control's crank speed [rad/s] and release height [m]: the bounce settles there, one revolution
+#: per bounce (Chapter 5's scan, the paper's "trial and error").
 OPEN_LOOP_SPEED = 19.0
 OPEN_LOOP_RELEASE = 0.15
 
@@ -23,9 +22,8 @@ def preset(name: str, **overrides) -> LiftingSetup:
     Parameters
     ----------
     name : {"fig9", "fig10", "fig11", "open-loop"}
-        Section 5's runs: Controller 1 without feedback (fig9), with time feedback Kp, Ki = 30, 3
-        (fig10), with time and height feedback Kp, Ki, Kpy, Kiy = 30, 3, 10, 5 (fig11); or
-        Section 2.2's open control, the crank at 19 rad/s and the ball dropped from 0.15 m.
+        Section 5's runs: Controller 1 without feedback (fig9), with time feedback (fig10), with time
+        and height feedback (fig11); or Section 2.2's open control (the crank at 19 rad/s).
     **overrides
         :class:`LiftingSetup` fields to replace (validated like the setup's own).
 
@@ -49,7 +47,6 @@ def preset(name: str, **overrides) -> LiftingSetup:
                          duration=10.0, hr=((0.0, 0.25),))
     else:
         raise LifterError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}"[:200])
-
     unknown = sorted(set(overrides) - set(LiftingSetup.__dataclass_fields__))
     if unknown:
         raise LifterError(f"preset {name}: LiftingSetup has no field {', '.join(unknown)}")

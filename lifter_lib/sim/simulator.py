@@ -168,7 +168,6 @@ class LiftingSetup:
         Returns
         -------
         float or ndarray
-            Hr in force.
         """
         i = np.searchsorted([t_from for t_from, _ in self.hr[1:]], t, side="left")
         return np.array([h for _, h in self.hr])[i] if isinstance(t, np.ndarray) else self.hr[int(i)][1]
@@ -550,13 +549,14 @@ class _Run:
         """Controller 1's targets start Controller 2's next plan (from the next sample)."""
         nan3 = math.nan, math.nan, math.nan
         try:
-            tg, state = _targets_of(self.controller1(self.c1state, meas, self.s.c1))
+            out = self.controller1(self.c1state, meas, self.s.c1)
         except HitImpossible as exc:
             self._lose(tc, LostReason.NO_ROOT if exc.failure == Failure.NO_ROOT else LostReason.NOT_AFTER, str(exc))
             return nan3
         except LifterError as exc:
             self._lose(tc, LostReason.BAD_TARGETS, f"Controller 1 refused the hit: {exc}")
             return nan3
+        tg, state = _targets_of(out)
         if not all(math.isfinite(float(getattr(tg, name))) for name in _TARGET_FIELDS):
             self._lose(tc, LostReason.BAD_TARGETS)
             return nan3
@@ -606,22 +606,18 @@ def _what(value) -> str:
     return repr(value)[:60] if isinstance(value, (int, float, np.number)) else f"a {type(value).__name__}"
 
 
-class _Misfit(Exception):
-    """A Controller 1 that does not return what :func:`simulate` needs (re-raised as LifterError)."""
-
-
 def _targets_of(out):
-    """A Controller 1's answer as (targets, state), or a _Misfit saying what is wrong with it."""
+    """A Controller 1's answer as (targets, state), or a LifterError saying what is wrong with it."""
     if not (isinstance(out, tuple) and len(out) == 2):
-        raise _Misfit(f"controller1 must return (targets, new_state) like next_targets, got {out!r}"[:200])
+        raise LifterError(f"controller1 must return (targets, new_state) like next_targets, got {out!r}"[:200])
     tg, state = out
     for name in _TARGET_FIELDS:
         v = getattr(tg, name, None)
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise _Misfit(f"controller1's targets need a number {name} (as lifter_lib.control.controller1.Targets), "
+            raise LifterError(f"controller1's targets need a number {name} (as lifter_lib.control.controller1.Targets), "
                           f"got {type(tg).__name__}")
     if not isinstance(state, Controller1State):
-        raise _Misfit(f"controller1 must return a Controller1State as its new state, got {type(state).__name__}")
+        raise LifterError(f"controller1 must return a Controller1State as its new state, got {type(state).__name__}")
     return tg, state
 
 
@@ -674,7 +670,4 @@ def simulate(setup: LiftingSetup | None = None, *, controller1=None, controller2
                      ("impact", impact), ("next_hit", next_hit)):
         require(fn is None or callable(fn), f"{name} must be a function, got {type(fn).__name__}")
     require(flight is None or not s.ball.drag, "a flight of your own is drag-free: use Ball(drag=False)")
-    try:
-        return _Run(s, controller1, flight, impact, next_hit, controller2, plate).run()
-    except _Misfit as exc:
-        raise LifterError(str(exc)) from None
+    return _Run(s, controller1, flight, impact, next_hit, controller2, plate).run()

@@ -54,18 +54,13 @@ def plate_at(theta0, omega0, u, tau, a, alpha, dims, y_min):
 
     Parameters
     ----------
-    theta0, omega0 : float or array_like
-        The crank's angle [rad] and speed [rad/s] at the start of the sample.
-    u : float or array_like
-        The held voltage [V].
-    tau : float or array_like
-        Time into the sample [s].
+    theta0, omega0, u, tau : float or array_like
+        The crank's angle [rad] and speed [rad/s] at the start of the sample, the held voltage [V]
+        and the time into the sample [s].
     a, alpha : float or array_like
         The plant's gain [rad/(V s^2)] and pole [1/s].
-    dims : tuple of float
-        ``(L, L1, L2)`` of the linkage [m].
-    y_min : float
-        The lowest height of P [m] (:attr:`Linkage.y_min`).
+    dims, y_min : tuple of float, float
+        ``(L, L1, L2)`` of the linkage and the lowest height of P [m] (:attr:`Linkage.y_min`).
 
     Returns
     -------
