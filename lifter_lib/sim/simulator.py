@@ -216,14 +216,10 @@ class SimResult:
         [m above the plate's lowest point].
     crank_angle, crank_speed, u : np.ndarray
         Cumulative [rad], [rad/s], and the motor input held from each instant [V].
-    collisions : Collisions
-        The collision table.
-    status : str
-        One of :data:`STATUSES` (module docstring).
+    collisions, status, setup : Collisions, str, LiftingSetup
+        The collision table, one of :data:`STATUSES`, and the setup that was run.
     lost_time, lost_reason, lost_code : float | None, str, LostReason
         When the run was lost [s] (None if it was not), and why.
-    setup : LiftingSetup
-        The setup that was run.
     """
 
     t: np.ndarray
