@@ -208,12 +208,9 @@ def choose_revolution(theta_base, theta_now, omega_now, omega_target, horizon):
 
     Parameters
     ----------
-    theta_base : float or array_like
-        The target angle on the rising branch [rad].
-    theta_now, omega_now, omega_target : float or array_like
-        The crank's cumulative angle [rad] and speed [rad/s] now; its speed wanted at the target.
-    horizon : float or array_like
-        Time to the target [s], >= 0.
+    theta_base, theta_now, omega_now, omega_target, horizon : float or array_like
+        The target angle on the rising branch [rad]; the crank's cumulative angle [rad] and speed
+        [rad/s] now; its speed wanted at the target, in ``horizon`` [s] (>= 0).
 
     Returns
     -------
@@ -318,8 +315,7 @@ def next_targets(state: Controller1State, meas: Measurement, params: Controller1
     Raises
     ------
     HitImpossible
-        The hit is not after the previous one, or by the controller's model the ball cannot come
-        down to the hit height (Eq. 11 has no root).
+        The hit is not after the previous one, or Eq. 11 has no root (the ball does not come down).
     LifterError
         ``meas.Hr`` not above ``params.Ypref``, or targets that are not finite.
 

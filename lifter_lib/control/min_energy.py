@@ -21,14 +21,10 @@ def coefficients(y0, v0, yT, vT, T, a=1.0):
 
     Parameters
     ----------
-    y0, v0 : float or array_like
-        Initial angle [rad] and speed [rad/s] (Eq. 3).
-    yT, vT : float or array_like
-        Terminal angle [rad] and speed [rad/s] (Eq. 4).
-    T : float or array_like
-        Horizon [s], > 0.
-    a : float or array_like, optional
-        The gain of the model ``a / s^2`` (Eq. 2) [rad/(V s^2)], > 0.
+    y0, v0, yT, vT : float or array_like
+        Initial (Eq. 3) and terminal (Eq. 4) angle [rad] and speed [rad/s].
+    T, a : float or array_like
+        Horizon [s] and the gain of the model ``a / s^2`` (Eq. 2) [rad/(V s^2)], both > 0.
 
     Returns
     -------
@@ -37,8 +33,6 @@ def coefficients(y0, v0, yT, vT, T, a=1.0):
 
     Examples
     --------
-    From rest to y = 1 in T = 1 (a = 1), the paper's own check values:
-
     >>> coefficients(0.0, 0.0, 1.0, 0.0, 1.0)
     (12.0, -6.0)
     """
@@ -65,12 +59,8 @@ def plan_energy(C1, C2, T, a=1.0):
 
     Parameters
     ----------
-    C1, C2 : float or array_like
-        From :func:`coefficients`.
-    T : float or array_like
-        Horizon [s].
-    a : float, optional
-        Model gain [rad/(V s^2)].
+    C1, C2, T, a : float or array_like
+        From :func:`coefficients`, the horizon [s] and the model gain [rad/(V s^2)].
 
     Returns
     -------

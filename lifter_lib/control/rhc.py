@@ -32,10 +32,8 @@ class MotorRun:
     ----------
     t, angle, speed : np.ndarray
         Sample instants [s], and the crank's angle [rad] and speed [rad/s] then, shape (n+1,).
-    u : np.ndarray
-        Input held over [t[k], t[k+1]), shape (n,) [V].
-    replans : np.ndarray
-        Instants at which a plan was (re)computed [s].
+    u, replans : np.ndarray
+        Input held over [t[k], t[k+1]), shape (n,) [V]; instants at which a plan was made [s].
     target : tuple[float, float, float]
         (yT, vT, T), the terminal state asked for.
     """
@@ -287,16 +285,12 @@ def open_loop(plant: Motor, x0, yT, vT, T, *, a_model: float | None = None, hold
 
     Parameters
     ----------
-    plant : Motor
-        The true plant (e.g. ``a / (s (s + 0.3))``, the second Eq. 9).
-    x0 : array_like, shape (2,)
-        Initial angle [rad] and speed [rad/s] (Eq. 3).
+    plant, x0 : Motor, array_like
+        The true plant (the second Eq. 9), and its initial angle [rad] and speed [rad/s] (Eq. 3).
     yT, vT, T : float
         Terminal angle [rad] and speed [rad/s] (Eq. 4), and the horizon [s] (whole samples).
-    a_model : float, optional
-        The gain of the model ``a / s^2`` (default: the plant's).
-    hold : {"mid", "start"}, optional
-        How the plan is held over a sample (:func:`held_input`).
+    a_model, hold : float, {"mid", "start"}, optional
+        The gain of the model ``a / s^2`` (default: the plant's); the hold over a sample.
 
     Returns
     -------

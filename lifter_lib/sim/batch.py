@@ -36,7 +36,6 @@ class BatchResult:
     lost: np.ndarray
     lost_time: np.ndarray
     lost_code: np.ndarray
-    setups: tuple
 
     def __len__(self) -> int:
         return len(self.n_hits)
@@ -121,7 +120,7 @@ class _Batch:
 
     def __init__(self, setups, s0: LiftingSetup, input_delay: int):
         R = len(setups)
-        self.setups, self.s0, self.R = setups, s0, R
+        self.s0, self.R = s0, R
 
         def arr(get, dtype=float):
             return np.array([get(s) for s in setups], dtype=dtype)
@@ -197,7 +196,7 @@ class _Batch:
             progress(n, n)
         m = int(self.n_hits.max()) if self.R else 0
         return BatchResult({name: v[:, :m] for name, v in self.cols.items()}, self.n_hits, ~self.alive,
-                           self.lost_time, self.lost_code, self.setups)
+                           self.lost_time, self.lost_code)
 
     def _sample(self, cand, t0: float, u) -> None:
         """Stages 3-5 for the candidate runs: every hit of the sample, in order."""

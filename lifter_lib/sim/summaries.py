@@ -34,11 +34,6 @@ class PhaseSummary:
     window: float = WINDOW
     note: str = ""
 
-    @property
-    def measured(self) -> bool:
-        """True when the window was fully simulated and holds apexes (status ``"measured"``)."""
-        return self.status == "measured"
-
     def __iter__(self):  # unpacks as (Hr, mean apex, Hr - mean apex)
         return iter((self.hr, self.mean_apex, self.error))
 
