@@ -305,7 +305,8 @@ def _student_part(name: str, fn, n: int):
         if len(vals) != n or not all(math.isfinite(x) for x in vals):
             what = repr(out) if len(vals) == n else _what(out)
             want = "a number" if n == 1 else f"{n} numbers"
-            raise LifterError(f"{name} returned {what}"[:80] + f" for the arguments {args!r}"[:100] + f"; it must return {want}")
+            message = f"{name} returned {what}"[:80] + f" for the arguments {args!r}"[:100]
+            raise LifterError(f"{message}; it must return {want}")
         return vals[0] if n == 1 else tuple(vals)
 
     return part
@@ -610,8 +611,8 @@ def _targets_of(out):
     for name in _TARGET_FIELDS:
         v = getattr(tg, name, None)
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise LifterError(f"controller1's targets need a number {name} (as lifter_lib.control.controller1.Targets), "
-                          f"got {type(tg).__name__}")
+            raise LifterError(f"controller1's targets need a number {name} (as lifter_lib.control.Targets), "
+                              f"got {type(tg).__name__}")
     if not isinstance(state, Controller1State):
         raise LifterError(f"controller1 must return a Controller1State as its new state, got {type(state).__name__}")
     return tg, state
