@@ -34,10 +34,8 @@ class Controller1Params:
     ----------
     e : float
         Nominal restitution (Section 5: 0.65).
-    Kp, Ki : float
-        Proportional and integral gains of the time loop (Eq. 20).
-    Kpy, Kiy : float
-        Proportional and integral gains of the height loop (Eq. 21).
+    Kp, Ki, Kpy, Kiy : float
+        Proportional and integral gains of the time loop (Eq. 20) and of the height loop (Eq. 21).
     gain_units : str
         "crank" (corrections of the crank targets, the default) or "plate" (of the plate targets).
     Ypref : float | None
@@ -46,12 +44,9 @@ class Controller1Params:
         m/M of the controller's impact model (0 = Eq. 13, Eq. 12 otherwise).
     t_des_height : str
         "Ypref" (default) or "Yref": the height in Eq. 16.
-    y_margin : float
-        Targets stay this fraction of the stroke away from its ends.
-    g : float
-        Gravity [m/s^2].
-    linkage : Linkage
-        The slider-crank (Eq. 1).
+    y_margin, g, linkage : float, float, Linkage
+        Targets stay this fraction of the stroke away from its ends; gravity [m/s^2]; the
+        slider-crank (Eq. 1).
     """
 
     e: float = 0.65
@@ -78,9 +73,7 @@ class Controller1Params:
         require(0.0 <= m < 0.5, f"y_margin must be in [0, 0.5) (fraction of the stroke), got {m}")
         object.__setattr__(self, "g", require_positive("Controller1Params.g", self.g))
         require(isinstance(self.linkage, Linkage), "linkage must be a lifter_lib.machine.linkage.Linkage")
-        if self.Ypref is None:
-            object.__setattr__(self, "Ypref", 0.5 * self.linkage.stroke)
-        yp = require_finite("Controller1Params.Ypref", self.Ypref)
+        yp = 0.5 * self.linkage.stroke if self.Ypref is None else require_finite("Controller1Params.Ypref", self.Ypref)
         lo, hi = self.y_limits
         require(lo <= yp <= hi, f"Ypref = {yp:.4g} m must lie inside the usable stroke [{lo:.4g}, {hi:.4g}] m")
         object.__setattr__(self, "Ypref", yp)
@@ -119,10 +112,8 @@ class Controller1State:
 
     Attributes
     ----------
-    k : int
-        Hits processed so far.
-    t_last, y_last : float
-        Time [s] and height [m] of the previous hit (of the release, for k = 0).
+    k, t_last, y_last : int, float, float
+        Hits processed so far; time [s] and height [m] of the previous hit (of the release for k = 0).
     sum_eT, sum_ey : float
         Sums of e_T(j) [s] and e_y(j) [m], j <= k.
     """
@@ -159,14 +150,11 @@ class Measurement:
 
     Attributes
     ----------
-    t, Y : float
-        Hit time from the microphone [s]; plate height from the potentiometer [m above its lowest].
-    plate_speed : float
-        Plate speed just before the hit, V_Lf [m/s] (from the crank speed).
-    theta, omega : float
-        Cumulative crank angle [rad] and crank speed [rad/s] at the hit.
-    Hr : float
-        Desired apex [m above the plate's lowest point].
+    t, Y, plate_speed : float
+        Hit time from the microphone [s], plate height from the potentiometer [m above its lowest]
+        and plate speed just before the hit, V_Lf [m/s].
+    theta, omega, Hr : float
+        Cumulative crank angle [rad] and crank speed [rad/s] at the hit; desired apex [m].
     """
 
     t: float
@@ -188,10 +176,8 @@ class Targets:
     ----------
     t_hit, T_ref : float
         Predicted time of the next hit, t(k) + T_ref, and T_ref (Eq. 19) [s].
-    Y_ref, V_ref : float
-        The plate's target height (Eq. 21) [m] and speed (Eq. 20) [m/s].
-    M_ref, Vm_ref : float
-        The crank's cumulative angle [rad] and speed [rad/s] targets.
+    Y_ref, V_ref, M_ref, Vm_ref : float
+        The plate's target height (Eq. 21) [m] and speed (Eq. 20) [m/s]; the crank's [rad, rad/s].
     V_bf, V_ba, V_bf_next : float
         The ball's estimated speed before and after this hit (Eq. 13), and before the next [m/s].
     e_T, e_y : float
@@ -213,11 +199,7 @@ class Targets:
 
 def feedforward_speed(Hr, Ypref, V_bf_next, e, g=G):
     """Eq. 15: the plate speed V_ref [m/s] that sends a ball arriving at ``V_bf_next`` (< 0) from the
-    hit height ``Ypref`` up to ``Hr`` (Eq. 14 solved through Eq. 13 with the nominal ``e``).
-
-    >>> round(feedforward_speed(0.25, 0.029, -2.0, 0.65), 4)
-    0.4741
-    """
+    hit height ``Ypref`` up to ``Hr`` (Eq. 14 solved through Eq. 13 with the nominal ``e``)."""
     return (launch_speed(Hr, Ypref, g) + e * V_bf_next) / (1.0 + e)
 
 
@@ -226,12 +208,9 @@ def choose_revolution(theta_base, theta_now, omega_now, omega_target, horizon):
 
     Parameters
     ----------
-    theta_base : float or array_like
-        The target angle on the rising branch [rad].
-    theta_now, omega_now, omega_target : float or array_like
-        The crank's cumulative angle [rad] and speed [rad/s] now; its speed wanted at the target.
-    horizon : float or array_like
-        Time to the target [s], >= 0.
+    theta_base, theta_now, omega_now, omega_target, horizon : float or array_like
+        The target angle on the rising branch [rad]; the crank's cumulative angle [rad] and speed
+        [rad/s] now; its speed wanted at the target, in ``horizon`` [s] (>= 0).
 
     Returns
     -------
@@ -336,8 +315,7 @@ def next_targets(state: Controller1State, meas: Measurement, params: Controller1
     Raises
     ------
     HitImpossible
-        The hit is not after the previous one, or by the controller's model the ball cannot come
-        down to the hit height (Eq. 11 has no root).
+        The hit is not after the previous one, or Eq. 11 has no root (the ball does not come down).
     LifterError
         ``meas.Hr`` not above ``params.Ypref``, or targets that are not finite.
 

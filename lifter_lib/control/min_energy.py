@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import LifterError
+from ..errors import require, require_finite, require_positive
 
 HOLDS = ("mid", "start")  #: the ways a sampled controller can hold the plan's input
 
@@ -21,14 +21,10 @@ def coefficients(y0, v0, yT, vT, T, a=1.0):
 
     Parameters
     ----------
-    y0, v0 : float or array_like
-        Initial angle [rad] and speed [rad/s] (Eq. 3).
-    yT, vT : float or array_like
-        Terminal angle [rad] and speed [rad/s] (Eq. 4).
-    T : float or array_like
-        Horizon [s], > 0.
-    a : float or array_like, optional
-        The gain of the model ``a / s^2`` (Eq. 2) [rad/(V s^2)], > 0.
+    y0, v0, yT, vT : float or array_like
+        Initial (Eq. 3) and terminal (Eq. 4) angle [rad] and speed [rad/s].
+    T, a : float or array_like
+        Horizon [s] and the gain of the model ``a / s^2`` (Eq. 2) [rad/(V s^2)], both > 0.
 
     Returns
     -------
@@ -37,8 +33,6 @@ def coefficients(y0, v0, yT, vT, T, a=1.0):
 
     Examples
     --------
-    From rest to y = 1 in T = 1 (a = 1), the paper's own check values:
-
     >>> coefficients(0.0, 0.0, 1.0, 0.0, 1.0)
     (12.0, -6.0)
     """
@@ -65,12 +59,8 @@ def plan_energy(C1, C2, T, a=1.0):
 
     Parameters
     ----------
-    C1, C2 : float or array_like
-        From :func:`coefficients`.
-    T : float or array_like
-        Horizon [s].
-    a : float, optional
-        Model gain [rad/(V s^2)].
+    C1, C2, T, a : float or array_like
+        From :func:`coefficients`, the horizon [s] and the model gain [rad/(V s^2)].
 
     Returns
     -------
@@ -109,24 +99,18 @@ class MinEnergyPlan:
     a: float = 1.0
 
     def __post_init__(self):
-        for name in ("y0", "v0", "yT", "vT", "T", "a"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                    or not math.isfinite(value):
-                raise LifterError(f"minimum-energy plan: {name} must be a finite number, got {value!r}"[:200])
-        if self.T <= 0:
-            raise LifterError(f"minimum-energy plan: horizon T must be > 0, got {self.T}")
-        if self.a <= 0:
-            raise LifterError(f"minimum-energy plan: gain a must be > 0, got {self.a}")
+        for name in ("y0", "v0", "yT", "vT"):
+            require_finite(f"minimum-energy plan: {name}", getattr(self, name))
+        require_positive("minimum-energy plan: horizon T", self.T)
+        require_positive("minimum-energy plan: gain a", self.a)
         try:
             with np.errstate(all="ignore"):
                 values = (*self.C, self.energy)
         except (OverflowError, ZeroDivisionError):  # Python floats raise where numpy gives inf
             values = (math.inf,)
-        if not all(math.isfinite(v) for v in values):
-            raise LifterError(f"minimum-energy plan: the coefficients of Eq. 6 overflow: horizon T = {self.T:g} s "
-                              f"too short for y0 = {self.y0:g}, v0 = {self.v0:g}, yT = {self.yT:g}, vT = {self.vT:g}, "
-                              f"a = {self.a:g}")
+        require(all(math.isfinite(v) for v in values),
+                f"minimum-energy plan: the coefficients of Eq. 6 overflow: horizon T = {self.T:g} s too short for "
+                f"y0 = {self.y0:g}, v0 = {self.v0:g}, yT = {self.yT:g}, vT = {self.vT:g}, a = {self.a:g}")
 
     @property
     def C(self) -> tuple[float, float]:
