@@ -185,13 +185,13 @@ def _recorder_notebook(root) -> None:
     import nbformat
 
     chapter = nbformat.read(NOTEBOOKS / CHAPTER, as_version=4)
-    (cell,) = [c for c in chapter.cells if c.cell_type == "code" and "R.record_app(" in c.source]
+    (cell,) = [c for c in chapter.cells if c.cell_type == "code" and "W.record_app(" in c.source]
     # 8 s instead of the chapter's few seconds: the 2.2 s file loops three times or more, so one
     # clean repetition is there even if Chromium's capture drops a 10 ms buffer on a busy machine
     source, n = re.subn(r"duration_s=[0-9.]+", "duration_s=8.0", cell.source)
     assert n == 1, cell.source
     v4 = nbformat.v4
-    nb = v4.new_notebook(cells=[v4.new_code_cell("from lifter_lib.widgets import recorder as R"),
+    nb = v4.new_notebook(cells=[v4.new_code_cell("from lifter_lib import widgets as W"),
                                 v4.new_code_cell(source)], metadata=chapter.metadata)
     root.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, root / RECORDER)

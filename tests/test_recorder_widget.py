@@ -8,6 +8,7 @@ import pytest
 import soundfile as sf
 
 from lifter_lib import LifterError
+from lifter_lib import widgets as W
 from lifter_lib.course.chapters import DATA_DIR
 from lifter_lib.widgets import recorder as R
 
@@ -50,7 +51,7 @@ def test_duration_is_checked_and_the_app_has_an_output():
     for bad in (0.1, 61, float("nan"), "4", True):
         with pytest.raises(LifterError, match="duration_s"):
             R.Recorder(bad)
-    app = R.record_app(3.0)
+    app = W.record_app(3.0)
     assert isinstance(app.children[0], R.Recorder) and app.children[0].duration_s == 3.0
     x, sr = sf.read(DATA_DIR / "drop_test.wav")
     import matplotlib
