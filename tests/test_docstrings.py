@@ -242,7 +242,7 @@ def public_names() -> set[int]:
 def test_the_public_api_is_small():
     assert "lifter_lib.control.min_energy.coefficients" in PUBLIC
     assert "lifter_lib.machine.linkage.plate_motion" in PUBLIC
-    assert len(public_names()) <= 260, len(public_names())
+    assert len(public_names()) <= 100, len(public_names())
 
 
 def test_every_package_and_top_level_module_declares_its_public_names():
@@ -301,3 +301,21 @@ def test_no_function_is_longer_than_60_lines():
                 if lines > 60:
                     long.append(f"{path.relative_to(root.parent)}:{node.lineno} {node.name} ({lines} lines)")
     assert not long, long
+
+
+def test_the_library_stays_small_and_plain():
+    """At most 14,000 lines; errors.py at most 150; no pytest inside; no module with both ``f`` and ``_f``."""
+    import ast
+    from pathlib import Path
+
+    files = sorted(Path(lifter_lib.__file__).parent.rglob("*.py"))
+    assert sum(len(f.read_text().splitlines()) for f in files) <= 14_000
+    assert len((Path(lifter_lib.__file__).parent / "errors.py").read_text().splitlines()) <= 150
+    twins, pytest_users = [], []
+    for f in files:
+        tree = ast.parse(f.read_text())
+        if any(isinstance(n, (ast.Import, ast.ImportFrom)) and "pytest" in ast.unparse(n) for n in ast.walk(tree)):
+            pytest_users.append(f.name)
+        defs = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+        twins += [f"{f.name}: {d}" for d in defs if not d.startswith("_") and f"_{d}" in defs]
+    assert not pytest_users and not twins, (pytest_users, twins)
