@@ -1,7 +1,7 @@
 """Writing files safely: checked before any work, written whole, never through a link.
 
-A destination is checked first; each file goes to a temporary file in its folder and is then
-renamed into place, so a failure leaves nothing half-written.
+Each file goes to a temporary file in its folder and is then renamed into place, so a failure
+leaves nothing half-written.
 """
 
 from __future__ import annotations
@@ -18,8 +18,6 @@ from .errors import LifterError
 #: figure formats accepted for ``--plot`` (those of matplotlib's that need no LaTeX)
 FIGURE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
 DEFAULT_FIGURE_FORMAT = "png"
-_TMP_PREFIX = ".lifter-"
-_TMP_SUFFIX = ".tmp"
 
 
 @dataclass(frozen=True)
@@ -51,10 +49,8 @@ def _name_max(folder: str) -> int:
 
 
 def _check_name(raw, what: str) -> str:
-    if not isinstance(raw, (str, os.PathLike)):
-        raise LifterError(f"{what} must be a file name, got {raw!r}")
-    name = os.fspath(raw)
-    if not isinstance(name, str):
+    name = os.fspath(raw) if isinstance(raw, (str, os.PathLike)) else None
+    if not isinstance(name, str):  # not a name, or a bytes one
         raise LifterError(f"{what} must be a file name, got {raw!r}")
     if not name.strip():
         raise LifterError(f"{what} needs a file name, got {name!r}")
@@ -148,18 +144,11 @@ def _commit(tmp: str, final: Path, force: bool) -> None:
 
 def write_files(items: Sequence[tuple[OutputTarget, Callable]]) -> list[Path]:
     """Write several files safely: every temporary file first (flushed to disk), then each is put in place."""
-    try:
-        return _write_files(items)
-    except OSError as exc:
-        raise LifterError(f"could not write {exc.filename or 'the output'}: {exc.strerror or exc}") from None
-
-
-def _write_files(items) -> list[Path]:
     staged: list[tuple[str, OutputTarget]] = []
     mode = _default_mode()
     try:
         for target, write in items:
-            fd, tmp = tempfile.mkstemp(prefix=_TMP_PREFIX, suffix=_TMP_SUFFIX, dir=target.path.parent)
+            fd, tmp = tempfile.mkstemp(prefix=".lifter-", suffix=".tmp", dir=target.path.parent)
             staged.append((tmp, target))
             with os.fdopen(fd, "wb") as f:
                 write(f)
@@ -168,6 +157,8 @@ def _write_files(items) -> list[Path]:
             os.chmod(tmp, mode)
         for tmp, target in staged:
             _commit(tmp, target.path, target.force)
+    except OSError as exc:
+        raise LifterError(f"could not write {exc.filename or 'the output'}: {exc.strerror or exc}") from None
     finally:
         for tmp, _ in staged:
             if os.path.lexists(tmp):
@@ -181,7 +172,6 @@ def save_figure(fig, target: OutputTarget, **savefig_kwargs) -> Path:
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure.
     target : OutputTarget
         From :func:`figure_target`.
     **savefig_kwargs
