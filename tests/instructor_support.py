@@ -28,10 +28,18 @@ def execute(nb, cwd: Path, *, allow_errors: bool = False):
     """
     from nbclient import NotebookClient
 
-    client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
-                            allow_errors=allow_errors, resources={"metadata": {"path": str(cwd)}})
-    client.execute()
-    return client
+    for attempt in (1, 2):
+        client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
+                                allow_errors=allow_errors, resources={"metadata": {"path": str(cwd)}})
+        try:
+            client.execute()
+            return client
+        except RuntimeError as exc:  # the kernel never started: jupyter_client's random ports can
+            if attempt == 2 or not str(exc).startswith(_NO_KERNEL):  # collide between workers
+                raise
+
+
+_NO_KERNEL = ("Kernel didn't respond", "Kernel died before replying")
 
 
 def error_cells(nb) -> list[tuple[int, dict]]:

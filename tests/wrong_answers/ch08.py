@@ -11,9 +11,9 @@ CASES = {
     "the e error with the wrong sign in the map": ("def settle_map", """
         E, S = np.meshgrid(e_err, scale)
         p = base.c1
-        runs = batch.vary(base, e_real=p.e - E.ravel(), Kp=p.Kp * S.ravel(), Ki=p.Ki * S.ravel(),
-                          Kpy=p.Kpy * S.ravel(), Kiy=p.Kiy * S.ravel())
-        B = batch.simulate_batch(runs)
+        runs = vary(base, e_real=p.e - E.ravel(), Kp=p.Kp * S.ravel(), Ki=p.Ki * S.ravel(),
+                    Kpy=p.Kpy * S.ravel(), Kiy=p.Kiy * S.ravel())
+        B = simulate_batch(runs)
         out = np.full(E.size, np.nan)
         for i in range(E.size):
             if not B.lost[i]:
