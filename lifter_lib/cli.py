@@ -56,7 +56,6 @@ def _cmd_student_version(args) -> int:
     return 0
 
 
-# ----- Chapter 4: analyze ---------------------------------------------------------------------
 def _format_analysis(a) -> str:
     """The table of impacts and the restitution estimate that ``analyze`` prints."""
     imp, r, info = a.impacts, a.restitution, a.info
@@ -107,16 +106,23 @@ def _parse_channel(text):
     return ch
 
 
-def _headless() -> None:
-    """Draw without a display (matplotlib's Agg backend)."""
+def _save_plot(plot, draw, dpi: int) -> None:
+    """Draw ``draw()`` without a display (matplotlib's Agg backend) into the checked target ``plot``."""
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .output import save_figure
+
+    fig = draw()
+    save_figure(fig, plot, dpi=dpi)
+    plt.close(fig)
 
 
 def _cmd_analyze(args) -> int:
     """The ``analyze`` subcommand (Chapter 4); exit code 1 when no e was estimated."""
-    from .output import figure_target, save_figure
+    from .output import figure_target
     from .sound import analyze
 
     channel = _parse_channel(args.channel)
@@ -130,14 +136,9 @@ def _cmd_analyze(args) -> int:
             raise
         raise LifterError(f"{args.file}: could not analyse it ({type(exc).__name__}: {exc})".split("\n")[0]) from None
     if plot is not None:
-        _headless()
-        import matplotlib.pyplot as plt
-
         from .plots.acoustics import plot_analysis
 
-        fig = plot_analysis(a)
-        save_figure(fig, plot, dpi=110)
-        plt.close(fig)
+        _save_plot(plot, lambda: plot_analysis(a), dpi=110)
     if args.json:
         print(json.dumps(a.as_dict(), indent=1, allow_nan=False))
     else:
@@ -147,7 +148,6 @@ def _cmd_analyze(args) -> int:
     return 0 if a.ok else 1
 
 
-# ----- Chapters 5-6: the lifting simulator ----------------------------------------------------
 def _simulate_overrides(args) -> dict:
     """Check simulate's options before any work; return the preset overrides they ask for."""
     from .sim.presets import PRESETS
@@ -181,20 +181,10 @@ def _print_run(name: str, result, phases) -> None:
         print(ph.describe())
 
 
-def _json_safe(x):
-    """``x`` with every non-finite float replaced by None (JSON has no NaN)."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    return x
-
-
 def _cmd_simulate(args) -> int:
     """The ``simulate`` subcommand: a preset run, as a table or JSON, and its plot."""
-    from .output import figure_target, save_figure
+    from .output import figure_target
+    from .report import _json_safe
     from .sim.presets import preset
     from .sim.simulator import simulate
     from .sim.summaries import phase_summaries
@@ -205,10 +195,9 @@ def _cmd_simulate(args) -> int:
     result = simulate(setup)
     phases = phase_summaries(result) if result.setup.controller == "controller1" else []
     if plot is not None:
-        _headless()
         from .plots.lifting import plot_run
 
-        save_figure(plot_run(result), plot, dpi=120)
+        _save_plot(plot, lambda: plot_run(result), dpi=120)
     if args.json:
         d = result.as_dict()
         d["preset"] = args.preset
@@ -241,7 +230,6 @@ def _build_parser() -> argparse.ArgumentParser:
     r.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     r.set_defaults(func=_cmd_reproduce)
 
-    # ----- instructor: student versions
     s = sub.add_parser("student-version",
                        help="write student versions (solutions stubbed, discussion cells removed, outputs cleared)")
     s.add_argument("src", metavar="SRC", help="folder of solution notebooks, or one .ipynb file")
@@ -269,7 +257,6 @@ def _build_parser() -> argparse.ArgumentParser:
     a.add_argument("--force", action="store_true", help="overwrite the --plot file if it exists")
     a.set_defaults(func=_cmd_analyze)
 
-    # ----- Chapters 5-6
     sim = sub.add_parser("simulate", help="simulate lifting the ball (presets fig9, fig10, fig11, open-loop)")
     sim.add_argument("--preset", required=True, help="fig9, fig10, fig11 or open-loop")
     sim.add_argument("--duration", type=float, help="simulated time [s] (preset's default otherwise)")

@@ -51,10 +51,8 @@ def _name_max(folder: str) -> int:
 
 
 def _check_name(raw, what: str) -> str:
-    if not isinstance(raw, (str, os.PathLike)):
-        raise LifterError(f"{what} must be a file name, got {raw!r}")
-    name = os.fspath(raw)
-    if not isinstance(name, str):
+    name = os.fspath(raw) if isinstance(raw, (str, os.PathLike)) else None
+    if not isinstance(name, str):  # not a name, or a bytes one
         raise LifterError(f"{what} must be a file name, got {raw!r}")
     if not name.strip():
         raise LifterError(f"{what} needs a file name, got {name!r}")
@@ -148,13 +146,6 @@ def _commit(tmp: str, final: Path, force: bool) -> None:
 
 def write_files(items: Sequence[tuple[OutputTarget, Callable]]) -> list[Path]:
     """Write several files safely: every temporary file first (flushed to disk), then each is put in place."""
-    try:
-        return _write_files(items)
-    except OSError as exc:
-        raise LifterError(f"could not write {exc.filename or 'the output'}: {exc.strerror or exc}") from None
-
-
-def _write_files(items) -> list[Path]:
     staged: list[tuple[str, OutputTarget]] = []
     mode = _default_mode()
     try:
@@ -168,6 +159,8 @@ def _write_files(items) -> list[Path]:
             os.chmod(tmp, mode)
         for tmp, target in staged:
             _commit(tmp, target.path, target.force)
+    except OSError as exc:
+        raise LifterError(f"could not write {exc.filename or 'the output'}: {exc.strerror or exc}") from None
     finally:
         for tmp, _ in staged:
             if os.path.lexists(tmp):

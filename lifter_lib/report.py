@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import operator
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -55,20 +55,18 @@ class Rule:
 
     def as_dict(self) -> dict:
         """The rule as JSON-ready values (a NaN or infinite number becomes None)."""
-        return {"quantity": self.quantity, "value": _json_float(self.value), "op": self.op,
-                "threshold": _json_float(self.threshold), "passes": self.passes, "near_threshold": self.near}
+        return {"quantity": self.quantity, "value": _json_safe(self.value), "op": self.op,
+                "threshold": _json_safe(self.threshold), "passes": self.passes, "near_threshold": self.near}
 
 
-def _json_float(x: float):
-    return x if math.isfinite(x) else None
-
-
-def _json_value(v):
-    """``v`` with every NaN or infinite number replaced by None (JSON has neither)."""
+def _json_safe(v):
+    """``v`` with every NaN or infinite number replaced by None (JSON has neither), tuples as lists."""
     if isinstance(v, (float, np.floating)):
-        return _json_float(float(v))
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
-        return type(v)(_json_value(x) for x in v)
+        return [_json_safe(x) for x in v]
     return v
 
 
@@ -85,8 +83,7 @@ class Claim:
     note: str = ""
     chapter: str = ""
     rules: tuple[Rule, ...] = ()
-    #: preconditions ``(what, met)``, e.g. ``("the ball is still lifted at the end", True)``
-    requires: tuple[tuple[str, bool], ...] = field(default=())
+    requires: tuple[tuple[str, bool], ...] = ()
 
     def __post_init__(self):
         object.__setattr__(self, "holds", bool(self.holds))
@@ -109,8 +106,7 @@ class Claim:
         """``"yes"``, ``"borderline"`` or ``"no"`` (see the module docstring)."""
         if not all(ok for _, ok in self.requires):
             return "no"
-        failing = [r for r in self.rules if not r.passes]
-        if any(not r.near for r in failing):
+        if any(not (r.passes or r.near) for r in self.rules):  # a clear failure
             return "no"
         if any(r.near for r in self.rules):
             return "borderline"
@@ -124,7 +120,7 @@ class Claim:
 
     def as_dict(self) -> dict:
         """The row as JSON-ready values (a NaN or infinite number of ``reproduced`` becomes None)."""
-        return {"id": self.id, "paper": self.paper, "reproduced": _json_value(self.reproduced), "holds": bool(self.holds),
+        return {"id": self.id, "paper": self.paper, "reproduced": _json_safe(self.reproduced), "holds": bool(self.holds),
                 "verdict": self.verdict, "rules": [r.as_dict() for r in self.rules],
                 "requires": [{"what": w, "met": ok} for w, ok in self.requires],
                 "note": self.note, "chapter": self.chapter}
@@ -140,7 +136,6 @@ def _chapter1() -> list[Claim]:
                          "within 0.1 mm)", "01")]
 
 
-# ----- Chapter 3: Section 3.3, Figs. 6-7 (Controller 2) -------------------------------------------
 def _chapter3() -> list[Claim]:
     from .control.rhc import FIG6, FIG7
 
@@ -185,39 +180,37 @@ def _chapter3() -> list[Claim]:
     ]
 
 
-# ----- Chapter 4: the drop test (Fig. 2) ---------------------------------------------------------
+def _unmet(id: str, paper, what: str, note: str = "", chapter: str = "04") -> Claim:
+    """A row that cannot be judged: its precondition ``what`` is not met."""
+    return Claim.judged(id, paper, None, [], note, chapter, requires=[(what, False)])
+
+
 def _chapter4() -> list[Claim]:
     from .sound import analyze
 
-    claims = []
     wav = DATA_DIR / "drop_test.wav"
+    r = analyze(wav).restitution if wav.exists() else None
     if not wav.exists():
-        claims.append(Claim.judged("e_drop_test", 0.65, None, [], "run python data/make_recordings.py", "04",
-                                   requires=[("data/drop_test.wav exists", False)]))
+        claims = [_unmet("e_drop_test", 0.65, "data/drop_test.wav exists", "run python data/make_recordings.py")]
+    elif r is None:
+        claims = [_unmet("e_drop_test", 0.65, "an e from data/drop_test.wav", "no e from data/drop_test.wav")]
     else:
-        r = analyze(wav).restitution
-        if r is None:
-            claims.append(Claim.judged("e_drop_test", 0.65, None, [], "no e from data/drop_test.wav", "04",
-                                       requires=[("an e from data/drop_test.wav", False)]))
-        else:
-            claims.append(Claim.judged(
-                "e_drop_test", 0.65, round(r.estimate, 4),
-                [Rule("|e estimate - 0.65|", abs(r.estimate - 0.65), "<=", 0.01),
-                 Rule("|drag-corrected e - 0.65|", abs(r.drag_corrected - 0.65), "<=", 0.01)],
-                f"SYNTHESIZED drop test (rendered with e = 0.65, 0.30 m drop, air drag): regression of "
-                f"log T on k over {r.n_used} impacts, 95 % [{r.ci95[0]:.4f}, {r.ci95[1]:.4f}]; "
-                f"drag-corrected {r.drag_corrected:.4f}. This checks the measurement chain, not the "
-                f"paper's plate", "04"))
+        claims = [Claim.judged(
+            "e_drop_test", 0.65, round(r.estimate, 4),
+            [Rule("|e estimate - 0.65|", abs(r.estimate - 0.65), "<=", 0.01),
+             Rule("|drag-corrected e - 0.65|", abs(r.drag_corrected - 0.65), "<=", 0.01)],
+            f"SYNTHESIZED drop test (rendered with e = 0.65, 0.30 m drop, air drag): regression of "
+            f"log T on k over {r.n_used} impacts, 95 % [{r.ci95[0]:.4f}, {r.ci95[1]:.4f}]; "
+            f"drag-corrected {r.drag_corrected:.4f}. This checks the measurement chain, not the "
+            f"paper's plate", "04")]
     real = DATA_DIR / "real" / "pingpong.wav"
     row = ("drop_test_intervals_shrink_geometrically", "T(k+1) = e T(k) (Section 2.1, Fig. 2)")
     if not real.exists():
-        claims.append(Claim.judged(*row, None, [], "", "04", requires=[("data/real/pingpong.wav exists", False)]))
-        return claims
+        return claims + [_unmet(*row, "data/real/pingpong.wav exists")]
     a = analyze(real)
     r = a.restitution
     if r is None:
-        return claims + [Claim.judged(*row, None, [], f"no e from the real recording: {a.message}", "04",
-                                      requires=[("an e from the real recording", False)])]
+        return claims + [_unmet(*row, "an e from the real recording", f"no e from the real recording: {a.message}")]
     k = np.arange(r.intervals.size)
     resid = np.log(r.intervals) - np.polyval(np.polyfit(k, np.log(r.intervals), 1), k)
     rms = float(np.sqrt(np.mean(resid**2)))
@@ -232,7 +225,6 @@ def _chapter4() -> list[Claim]:
     return claims
 
 
-# ----- Chapters 5-6: the lifting simulations ----------------------------------------------------
 def _chapter5() -> list[Claim]:
     from .sim.presets import preset
     from .sim.simulator import simulate
@@ -315,7 +307,7 @@ def _fig11_integral_gain_scale() -> Claim:
     row = ("fig11_integral_gain_scale_to_reach_hr", "the peak reaches Hr in each phase (Fig. 11)")
     found = ("a factor on the grid reaches Hr in every phase", sc.factor is not None)
     if sc.factor is None:
-        return Claim.judged(*row, None, [], f"{about}; no factor on the grid reaches Hr", "06", requires=[found])
+        return _unmet(*row, found[0], f"{about}; no factor on the grid reaches Hr", "06")
     i = int(np.nonzero(sc.factors == sc.factor)[0][0])
     errs = ", ".join(f"{100 * e / h:+.2f} % at {h:g} m" for e, h in zip(sc.errors[i], sc.hr, strict=True))
     eig = "; ".join(f"at Hr {h:g} m {np.round(np.abs(lam), 3).tolist()}" for h, lam in sc.eigenvalues.items())
@@ -326,7 +318,6 @@ def _fig11_integral_gain_scale() -> Claim:
         requires=[found])
 
 
-# ----- Chapter 7 (beyond the paper) -----------------------------------------------------------
 def _chapter7() -> list[Claim]:
     from .stability.fits import map_vs_simulator
     from .stability.open_loop import crank_window, open_loop_apexes, orbit_release, period1_interval
@@ -357,8 +348,7 @@ def _chapter7() -> list[Claim]:
     return claims
 
 
-#: Providers by chapter (the chapter whose notebook reproduces the rows), in chapter order. Each
-#: returns a list of :class:`Claim`.
+#: The rows' providers, by the chapter whose notebook reproduces them, in chapter order.
 PROVIDERS: dict[str, Callable[[], list[Claim]]] = {
     "01": _chapter1,
     "03": _chapter3,

@@ -55,6 +55,12 @@ def reach_bounces(apex, time, hr_col, Hr: float, t_from: float, tol: float) -> f
     return float(bad[-1] + 1) if bad[-1] < idx.size - 3 else math.nan
 
 
+def _phase_windows(s: LiftingSetup) -> list[tuple[float, float, float, float]]:
+    """Per phase of ``s``: its start [s], its Hr [m] and its last 2 s, (from, to) [s]."""
+    ends = [t for t, _ in s.hr[1:]] + [s.duration]
+    return [(t0, h, max(t0, t1 - 2.0), t1) for (t0, h), t1 in zip(s.hr, ends, strict=True)]
+
+
 @dataclass(frozen=True)
 class MapResult:
     """A success map over a grid of two parameters (arrays shaped (len(y), len(x)))."""
@@ -72,17 +78,13 @@ class MapResult:
 SPECIAL_NAMES = ("gain_scale", "a_ratio", "e_error")  #: the grid names :func:`success_maps` adds to :func:`vary`'s
 
 
-def _checked_grid(x_name: str, x, y_name: str, y):
-    """The two grids as 1-d arrays, their names checked (raises :class:`LifterError`)."""
+def _grid_fields(base: LiftingSetup, x_name: str, x, y_name: str, y, fixed: dict):
+    """The grids as 1-d arrays (their names checked), the grid x × y as :func:`vary` keywords, its shape."""
     names = PER_RUN + PER_RUN_C1 + PER_RUN_MOTOR + SPECIAL_NAMES
     for which, name in (("x_name", x_name), ("y_name", y_name)):
         require(name in names, f"{which} must be one of {', '.join(names)}, got {name!r}")
     require(x_name != y_name, "x_name and y_name must differ")
-    return np.atleast_1d(np.asarray(x, dtype=float)), np.atleast_1d(np.asarray(y, dtype=float))
-
-
-def _grid_fields(base: LiftingSetup, x_name: str, x, y_name: str, y, fixed: dict):
-    """The grid x × y of two per-run fields as :func:`vary` keywords, and the grid's shape."""
+    x, y = np.atleast_1d(np.asarray(x, dtype=float)), np.atleast_1d(np.asarray(y, dtype=float))
     X, Y = np.meshgrid(x, y)
     per = {}
     for name, vals in ((x_name, X.ravel()), (y_name, Y.ravel())):
@@ -99,7 +101,7 @@ def _grid_fields(base: LiftingSetup, x_name: str, x, y_name: str, y, fixed: dict
             per[name] = vals
     for name, v in fixed.items():
         per[name] = np.full(X.size, v)
-    return per, X.shape
+    return x, y, per, X.shape
 
 
 def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None) -> list[MapResult]:
@@ -126,24 +128,20 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
     base = replace(base, a_model=float(base.a_model or base.motor.a))
     specs, setups = [], []
     for g in grids:
-        x_name, x, y_name, y = g[:4]
-        fixed = g[4] if len(g) > 4 else {}
-        x, y = _checked_grid(x_name, x, y_name, y)
-        per, shape = _grid_fields(base, x_name, x, y_name, y, fixed)
+        x_name, y_name = g[0], g[2]
+        x, y, per, shape = _grid_fields(base, *g[:4], g[4] if len(g) > 4 else {})
         runs = vary(base, **per)
         specs.append((x, y, x_name, y_name, shape, len(setups), len(runs)))
         setups.extend(runs)
     B = simulate_batch(setups, progress=progress)
-    t_end = base.duration
-    t_from = max(base.hr[-1][0], t_end - 2.0)
-    err = base.hr[-1][1] - B.steady_apex(t_from, t_end)
+    _, hr, t_from, t_end = _phase_windows(base)[-1]
+    err = hr - B.steady_apex(t_from, t_end)
     kept = ~B.lost
     ok = kept & (np.abs(err) <= tol)
     out = []
     for x, y, x_name, y_name, shape, i0, n in specs:
-        part = slice(i0, i0 + n)
-        out.append(MapResult(x, y, x_name, y_name, kept[part].reshape(shape), err[part].reshape(shape),
-                             ok[part].reshape(shape), tol))
+        kept_, err_, ok_ = (v[i0:i0 + n].reshape(shape) for v in (kept, err, ok))
+        out.append(MapResult(x, y, x_name, y_name, kept_, err_, ok_, tol))
     return out
 
 
@@ -169,18 +167,13 @@ def model_error_table(*, gains: dict | None = None, tol: float = 0.01) -> list[d
     for name, s, delay in _model_error_cases(preset_with_gains(gains)):
         if delay:
             B = simulate_batch([s], input_delay=delay)
-            c = B.collisions(0)
-            lost = bool(B.lost[0])
-            reason = B.lost_reason(0)
+            c, lost, reason = B.collisions(0), bool(B.lost[0]), B.lost_reason(0)
         else:
             r = simulate(s)
-            c = r.collisions
-            lost = r.status == "lost"
-            reason = r.lost_reason
+            c, lost, reason = r.collisions, r.status == "lost", r.lost_reason
         row = {"case": name, "status": "lost" if lost else "lifting", "reason": reason}
-        bounds = [t for t, _ in s.hr] + [s.duration]
-        for (t0, h), t1 in zip(s.hr, bounds[1:], strict=False):
-            m = (c.apex_time >= max(t0, t1 - 2.0)) & (c.apex_time <= t1)
+        for t0, h, t_from, t1 in _phase_windows(s):
+            m = (c.apex_time >= t_from) & (c.apex_time <= t1)
             row[f"error_{h:g}"] = float(h - np.mean(c.apex[m])) if (np.any(m) and not lost) else math.nan
             row[f"bounces_{h:g}"] = reach_bounces(c.apex, c.time, c.Hr, h, t0, tol) if not lost else math.nan
         rows.append(row)
@@ -219,7 +212,6 @@ def preset_with_gains(gains: dict | None = None) -> LiftingSetup:
     return s
 
 
-# ----- what Fig. 11 would need to reach Hr inside each phase --------------------------------------
 @dataclass(frozen=True)
 class GainScaleScan:
     """The scan of :func:`integral_gain_scale`."""
@@ -282,9 +274,7 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
     require(max_factor >= 1.0, f"max_factor must be >= 1, got {max_factor:g}")
     factors = np.round(np.arange(1.0, max_factor + step / 2, step), 10)
     B = simulate_batch(vary(s, Ki=factors * s.c1.Ki, Kiy=factors * s.c1.Kiy))
-    bounds = [t for t, _ in s.hr[1:]] + [s.duration]
-    errors = np.column_stack([h - B.steady_apex(max(t0, t1 - 2.0), t1)
-                              for (t0, h), t1 in zip(s.hr, bounds, strict=True)])
+    errors = np.column_stack([h - B.steady_apex(t_from, t1) for _, h, t_from, t1 in _phase_windows(s)])
     hr = tuple(h for _, h in s.hr)
     reached = ~B.lost & np.all(np.abs(errors) <= tol * np.asarray(hr), axis=1)
     hit = np.nonzero(reached)[0]

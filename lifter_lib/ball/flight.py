@@ -18,8 +18,8 @@ G = 9.81  #: gravity used throughout the course [m/s^2]
 _NEGLIGIBLE_K = 1e-12  #: drag constants k below this [1/m] are negligible (v_t above 3000 km/s)
 
 
-# Python floats take ``math`` (the one-run simulator calls these every sample), arrays numpy.
 def _sqrt(x):
+    """``sqrt`` by ``math`` for a Python float (the one-run simulator calls it every sample), else numpy."""
     if type(x) is float:
         return math.sqrt(x) if x >= 0.0 else math.nan
     return np.sqrt(x)
@@ -126,7 +126,6 @@ def flight_from_interval(T, y_from, y_to, g=G):
     return v_out, v_out - g * T
 
 
-# ----- the ball, with or without drag ------------------------------------------------------------
 @dataclass(frozen=True)
 class Ball:
     """A ping-pong ball (ITTF 40 mm ball by default).
@@ -221,7 +220,7 @@ class Ball:
         return h0 - c * (_log_sinh(x) - _log_sinh(psi0)), -vt / math.tanh(x)
 
     def flight(self, h0, v0, t):
-        """:meth:`state` on arrays: heights and speeds at times ``t`` (broadcasts).
+        """:meth:`state` on arrays (broadcast).
 
         Parameters
         ----------
@@ -237,13 +236,12 @@ class Ball:
         return np.vectorize(self.state, otypes=[float, float])(h0, v0, t)
 
     def apex(self, h0, v0):
-        """Highest point of the flight from (h0, v0): ``h0 + v0^2 / (2 g)`` (Eq. 14 read backwards), with
-        drag ``h0 + ln(1 + v0^2/v_t^2) v_t^2/(2g)``; a falling ball's is ``h0``.
+        """Highest point of the flight, ``h0 + v0^2 / (2 g)`` (Eq. 14 read backwards; see :meth:`rise`).
 
         Parameters
         ----------
         h0, v0 : float or array_like
-            Launch height [m] and speed [m/s].
+            Launch height [m] and speed [m/s]; a falling ball's apex is ``h0``.
 
         Returns
         -------
@@ -253,8 +251,7 @@ class Ball:
         return float(out) if out.ndim == 0 else out
 
     def above(self, h0, v0, top):
-        """When the ball launched from ``(h0, v0)`` is above ``top`` (one interval at most: the
-        simulators skip the samples in which the ball is above the whole stroke).
+        """When the ball is above ``top`` (the simulators skip the samples in which it is above the stroke).
 
         Parameters
         ----------
@@ -283,7 +280,7 @@ class Ball:
         return t_up, float(self.rise(v0)[0] + self.fall(top_h - top)[0])
 
     def rise(self, v0):
-        """Time to the apex and apex height for launch speed v0 (up): (t_up, H).
+        """The rise to the apex, with drag ``H = ln(1 + v0^2/v_t^2) v_t^2/(2g)``.
 
         Parameters
         ----------
@@ -302,7 +299,7 @@ class Ball:
         return (vt / self.g) * np.arctan(v0 / vt), vt**2 / (2 * self.g) * np.log1p((v0 / vt) ** 2)
 
     def fall(self, H):
-        """Time to fall height H from rest and the landing speed: (t_down, v_land).
+        """The fall from rest through a height.
 
         Parameters
         ----------
@@ -323,7 +320,7 @@ class Ball:
         return t, vt * np.tanh(self.g * t / vt)
 
     def round_trip(self, v0):
-        """Flight time up and back to the launch level, and the landing speed, for launch speed v0.
+        """The flight up and back to the launch level.
 
         Parameters
         ----------
@@ -340,7 +337,7 @@ class Ball:
         return t_up + t_down, v_land
 
     def launch_speed_for_round_trip(self, T):
-        """Launch speed whose round trip lasts T [s] (inverse of :meth:`round_trip`, by bisection).
+        """The inverse of :meth:`round_trip`, by bisection.
 
         Parameters
         ----------
@@ -370,7 +367,7 @@ class Ball:
         return 0.5 * (lo + hi)
 
     def height_from_landing_speed(self, v):
-        """Drop height from rest that lands at speed v.
+        """The inverse of :meth:`fall`: the drop height from rest.
 
         Parameters
         ----------

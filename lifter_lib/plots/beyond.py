@@ -9,7 +9,7 @@ from . import _layout, _new_ax
 from .live import View
 
 
-def bifurcation(scan, ax=None, window=None, sim_points=None, label="exact impact map"):
+def bifurcation(scan, ax=None, window=None, sim_points=None):
     """Apex heights against crank speed (an :class:`lifter_lib.stability.OpenLoopScan`).
 
     Parameters
@@ -21,8 +21,6 @@ def bifurcation(scan, ax=None, window=None, sim_points=None, label="exact impact
         The predicted stable interval of crank speeds [rad/s].
     sim_points : (array_like, array_like), optional
         Crank speeds [rad/s] and apexes [m] of simulated runs.
-    label : str
-        The legend entry of the map's points.
 
     Returns
     -------
@@ -31,7 +29,7 @@ def bifurcation(scan, ax=None, window=None, sim_points=None, label="exact impact
     ax = _new_ax(ax, (9, 4))
     w = np.repeat(scan.omega, scan.apex.shape[1])
     ax.plot(w, 1e3 * scan.apex.ravel(), ",", color="k", alpha=0.6)
-    ax.plot([], [], ".", color="k", label=label)
+    ax.plot([], [], ".", color="k", label="exact impact map")
     if sim_points is not None:
         ax.plot(sim_points[0], 1e3 * np.asarray(sim_points[1]), "o", ms=3, mfc="none", color="C3",
                 label="hybrid simulator")
@@ -41,6 +39,17 @@ def bifurcation(scan, ax=None, window=None, sim_points=None, label="exact impact
     ax.set_ylabel("apex above the lowest plate point [mm]")
     ax.legend(loc="upper left", fontsize=8)
     return ax
+
+
+def _unit_circle(ax):
+    """The unit circle and the axes through 0 of a plot of eigenvalues, at equal scales."""
+    t = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(np.cos(t), np.sin(t), color="0.6", lw=1)
+    ax.axhline(0, color="0.85", lw=0.5)
+    ax.axvline(0, color="0.85", lw=0.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Re λ")
+    ax.set_ylabel("Im λ")
 
 
 def eigenvalues(predicted, fitted=None, ax=None, title=""):
@@ -61,8 +70,7 @@ def eigenvalues(predicted, fitted=None, ax=None, title=""):
     matplotlib.axes.Axes
     """
     ax = _new_ax(ax, (4, 4))
-    t = np.linspace(0, 2 * np.pi, 361)
-    ax.plot(np.cos(t), np.sin(t), color="0.6", lw=1)
+    _unit_circle(ax)
     p = np.asarray(predicted)
     ax.plot(p.real, p.imag, "x", ms=9, mew=2, color="C0", label="bounce map (ideal Controller 2)")
     if fitted is not None:
@@ -71,11 +79,6 @@ def eigenvalues(predicted, fitted=None, ax=None, title=""):
     lim = max(1.1, 1.1 * float(np.max(np.abs(p))))
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
-    ax.set_aspect("equal")
-    ax.axhline(0, color="0.85", lw=0.5)
-    ax.axvline(0, color="0.85", lw=0.5)
-    ax.set_xlabel("Re λ")
-    ax.set_ylabel("Im λ")
     ax.set_title(title, fontsize=10)
     ax.legend(loc="lower left", fontsize=7)
     return ax
@@ -158,15 +161,9 @@ class GainsView(View):
         super().__init__(fig)
         self.ax_e, self.ax_a = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 2.2]})
         ae, aa = self.ax_e, self.ax_a
-        t = np.linspace(0, 2 * np.pi, 361)
-        ae.plot(np.cos(t), np.sin(t), color="0.6", lw=1)
-        ae.axhline(0, color="0.85", lw=0.5)
-        ae.axvline(0, color="0.85", lw=0.5)
+        _unit_circle(ae)
         self.eig = self.track(ae.plot([], [], "x", ms=9, mew=2, color="C0",
                                       label="bounce map (ideal Controller 2)")[0])
-        ae.set_aspect("equal")
-        ae.set_xlabel("Re λ")
-        ae.set_ylabel("Im λ")
         self.on_top(ae.legend(loc="lower left", fontsize=7))
         self.apex = self.track(aa.plot([], [], ".-", ms=4, lw=0.8, label="simulated")[0])
         self.hr = self.track(aa.step([], [], where="post", color="k", ls="--", lw=1, label="Hr")[0])

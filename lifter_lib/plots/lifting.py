@@ -20,7 +20,7 @@ def _hr_steps(result):
     return np.repeat(t, 2)[1:-1], np.repeat(h, 2)
 
 
-def plot_trajectories(result, ax=None, t_range=None, dt=1e-3):
+def plot_trajectories(result, ax=None, t_range=None):
     """Ball and plate heights against time (Figs. 9-11, upper panel), with Hr dashed.
 
     Parameters
@@ -30,8 +30,6 @@ def plot_trajectories(result, ax=None, t_range=None, dt=1e-3):
     ax : matplotlib.axes.Axes, optional
     t_range : (float, float), optional
         The time window shown [s].
-    dt : float
-        Time step of the ball's curve [s].
 
     Returns
     -------
@@ -40,7 +38,7 @@ def plot_trajectories(result, ax=None, t_range=None, dt=1e-3):
     ax = _new_ax(ax, (9, 3.2))
     s = result.setup
     t_end = result.t[-1] + s.motor.ts if len(result.t) else s.duration
-    t = np.arange(0.0, t_end, dt)
+    t = np.arange(0.0, t_end, 1e-3)
     ax.plot(t, result.ball_at(t), lw=1.0, label="ball")
     ax.plot(result.t, result.plate_height, lw=1.0, label="plate")
     if s.controller == "controller1":

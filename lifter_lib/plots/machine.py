@@ -10,6 +10,18 @@ from . import _layout, _new_ax
 from .live import View
 
 
+def _label_y_axes(ay, asl) -> tuple[list, list]:
+    """Labels of Y(θ) (left axis) and its slope (right), and their legend entries together."""
+    asl.axhline(0, color="C1", lw=0.5)
+    ay.set_xlim(-180, 180)
+    ay.set_xlabel("crank angle θ [deg]")
+    ay.set_ylabel("Y [mm]", color="C0")
+    asl.set_ylabel("dY/dθ [mm/rad]", color="C1")
+    h1, l1 = ay.get_legend_handles_labels()
+    h2, l2 = asl.get_legend_handles_labels()
+    return h1 + h2, l1 + l2
+
+
 def height_and_slope(linkage: Linkage | None = None, ax=None):
     """Plate displacement Y(theta) and dY/dtheta over one revolution (Eq. 1); marks the rising branch.
 
@@ -29,22 +41,15 @@ def height_and_slope(linkage: Linkage | None = None, ax=None):
     th = np.linspace(-np.pi, np.pi, 721)
     deg = np.degrees(th)
     ax.plot(deg, 1e3 * k.displacement(th), color="C0", label="displacement Y above lowest point")
-    ax.set_xlabel("crank angle θ [deg]")
-    ax.set_ylabel("Y [mm]", color="C0")
     ax.axvspan(np.degrees(k.theta_bottom), np.degrees(k.theta_top), color="C0", alpha=0.08,
                label="rising branch")
     ax2 = ax.twinx()
     ax2.plot(deg, 1e3 * k.dheight(th), color="C1", label="dY/dθ")
-    ax2.set_ylabel("dY/dθ [mm/rad]", color="C1")
-    ax2.axhline(0, color="C1", lw=0.5)
     tf = k.theta_fastest
     ax2.plot(np.degrees(tf), 1e3 * k.dheight(tf), "o", color="C1", label="fastest point")
     tm = k.theta_from_displacement(k.stroke / 2)
     ax.plot(np.degrees(tm), 1e3 * k.stroke / 2, "s", color="C0", label="middle of the stroke")
-    ax.set_xlim(-180, 180)
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="lower left", fontsize=8)
+    ax.legend(*_label_y_axes(ax, ax2), loc="lower left", fontsize=8)
     return ax, ax2
 
 
@@ -75,18 +80,10 @@ class MechanismView(View):
         self.dot = self.track(ay.plot([], [], "ko")[0])
         self.slope = self.track(asl.plot([], [], color="C1", label="dY/dθ")[0])
         self.fast = self.track(asl.plot([], [], "o", color="C1", label="fastest point")[0])
-        asl.axhline(0, color="C1", lw=0.5)
-        ay.set_xlim(-180, 180)
-        ay.set_xlabel("crank angle θ [deg]")
-        ay.set_ylabel("Y [mm]", color="C0")
-        asl.set_ylabel("dY/dθ [mm/rad]", color="C1")
-        h1, l1 = ay.get_legend_handles_labels()
-        h2, l2 = asl.get_legend_handles_labels()
-        self.on_top(asl.legend(h1 + h2, l1 + l2, loc="lower left", fontsize=8))
+        self.on_top(asl.legend(*_label_y_axes(ay, asl), loc="lower left", fontsize=8))
         _layout(fig, left=0.07, right=0.93, bottom=0.13, top=0.9, wspace=0.35)
 
-    def update(self, result):
-        state = result
+    def update(self, state):
         k, theta = state["linkage"], float(state["theta"])
         grid, h = np.asarray(state["grid"], float), np.asarray(state["height"], float)
         h_now = float(state["height_now"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from functools import partial
 
 import ipywidgets as W
 
@@ -27,11 +28,10 @@ def _gains_result(Kp, Ki, Kpy, Kiy, e_real, gain_units, *, duration=16.0, simula
         lam, head = an.eigenvalues, f"Hr = 0.25 m: max |λ| = {an.spectral_radius:.3f}"
     except LifterError as exc:
         lam, head = None, f"Hr = 0.25 m: no fixed point ({exc})"
-    run = r.describe()[:90]
     hr_t = [t for t, _ in s.hr] + [s.duration]
     hr_h = [h for _, h in s.hr] + [s.hr[-1][1]]
     return {"eigenvalues": lam, "collisions": r.collisions, "hr": (hr_t, hr_h),
-            "caption": f"{head}; simulated run: {run}"}
+            "caption": f"{head}; simulated run: {r.describe()[:90]}"}
 
 
 def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp:
@@ -51,10 +51,7 @@ def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp
     """
     from ..plots.beyond import GainsView
 
-
-    def s_(value, lo, hi, step, label):
-        return slider(value, lo, hi, step, label, width="330px")
-
+    s_ = partial(slider, width="330px")
     controls = {
         "Kp": s_(30.0, 0.0, 80.0, 1.0, "Kp [rad/s per s]"),
         "Ki": s_(3.0, 0.0, 60.0, 1.0, "Ki [rad/s per s]"),
