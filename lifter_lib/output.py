@@ -174,7 +174,6 @@ def save_figure(fig, target: OutputTarget, **savefig_kwargs) -> Path:
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure.
     target : OutputTarget
         From :func:`figure_target`.
     **savefig_kwargs

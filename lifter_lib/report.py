@@ -391,7 +391,6 @@ def format_table(claims: list[Claim]) -> str:
     Parameters
     ----------
     claims : list of Claim
-        The rows.
 
     Returns
     -------

@@ -14,29 +14,6 @@ import numpy as np
 XTOL = 1e-13
 
 
-def _slope_root(slope, lo: float, hi: float, d_lo: float, d_hi: float, xtol: float) -> float:
-    """The zero of ``slope`` in ``[lo, hi]`` (``d_lo < 0 < d_hi``), by the Illinois method."""
-    side = 0
-    for _ in range(100):
-        t = (lo * d_hi - hi * d_lo) / (d_hi - d_lo)
-        if not lo < t < hi:
-            t = 0.5 * (lo + hi)
-        d = slope(t)
-        if d < 0.0:
-            lo, d_lo = t, d
-            if side == -1:
-                d_hi *= 0.5
-            side = -1
-        else:
-            hi, d_hi = t, d
-            if side == 1:
-                d_lo *= 0.5
-            side = 1
-        if hi - lo < xtol or d == 0.0:
-            break
-    return t
-
-
 def next_hit(gap, t0: float, t1: float, xtol: float = XTOL):
     """The first time in ``[t0, t1]`` at which the ball meets the plate (Sections 4-5), or ``None``.
 
@@ -75,7 +52,11 @@ def next_hit(gap, t0: float, t1: float, xtol: float = XTOL):
     if g1 > 0.0:
         if d0 >= 0.0:  # moving apart all along (the slope has no zero): no grazing minimum
             return None
-        tm = _slope_root(lambda t: gap(t)[1], t0, t1, d0, d1, xtol)
+        def slope(t, _):  # the gap's rate, on the one-entry arrays of the search
+            return np.array([gap(float(t[0]))[1]])
+
+        ends = (np.array([v]) for v in (t0, t1, d0, d1))
+        tm = float(_slope_roots(slope, *ends, xtol)[0])
         g1 = gap(tm)[0]
         if g1 > 0.0:
             return None
@@ -169,7 +150,8 @@ def _newton(gap, idx, a, b, ga, gb, xtol):
 
 
 def _slope_roots(slope, lo, hi, d_lo, d_hi, xtol):
-    """:func:`_slope_root` on arrays: ``slope(t, k)`` for the entries ``k``; ``d_lo < 0 < d_hi``."""
+    """The zeros of ``slope(t, k)`` in ``[lo, hi]`` for the entries ``k`` (``d_lo < 0 < d_hi``),
+    by the Illinois method."""
     lo, hi, d_lo, d_hi = lo.copy(), hi.copy(), d_lo.copy(), d_hi.copy()
     side = np.zeros(lo.shape, dtype=int)
     t = 0.5 * (lo + hi)

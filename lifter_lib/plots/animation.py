@@ -21,7 +21,6 @@ def lifting_animation(result, t_from: float, t_to: float, *, fps: float = 12.0, 
     Parameters
     ----------
     result : lifter_lib.sim.simulator.SimResult
-        The run.
     t_from, t_to : float
         The window [s], inside the run (a LifterError otherwise).
     fps : float, optional

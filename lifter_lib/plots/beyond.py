@@ -63,7 +63,6 @@ def eigenvalues(predicted, fitted=None, ax=None, title=""):
         Eigenvalues fitted to the simulator.
     ax : matplotlib.axes.Axes, optional
     title : str
-        The axes' title.
 
     Returns
     -------
@@ -128,11 +127,9 @@ def success_map(x, y, values, ok=None, ax=None, x_label=None, y_label=None, labe
         The cells that succeed, same shape as ``values``.
     ax : matplotlib.axes.Axes, optional
     x_label, y_label : str, optional
-        The axis labels.
     label : str
         The colour bar's label.
     cmap : str
-        The colour map.
     vmax : float, optional
         The value at the top of the colour scale.
 

@@ -137,7 +137,6 @@ def plot_runs(runs: dict, axes=None, quantities=("speed", "angle", "input"), sho
     axes : sequence of matplotlib.axes.Axes, optional
         One per quantity (default: a new figure).
     quantities : sequence of {"speed", "angle", "input"}
-        The panels.
     show_replans : bool
         Dotted lines at the re-plan instants.
 

@@ -6,16 +6,12 @@ from __future__ import annotations
 
 from matplotlib.patches import Circle, FancyBboxPatch
 
-from . import _new_ax
-
 _BOX = {"boxstyle": "round,pad=0.02,rounding_size=0.8", "linewidth": 1.2}
 
 
-def _axes(ax, size):
-    ax = _new_ax(ax, size)
+def _axes(ax) -> None:
     ax.set_axis_off()
     ax.set_aspect("equal")
-    return ax
 
 
 def _box(ax, x, y, w, h, text, color="#e8f0fb", fontsize=9):
@@ -69,7 +65,7 @@ def fig8(axes=None):
 
 def _loop(ax):
     """The upper diagram of Fig. 8: the whole loop."""
-    ax = _axes(ax, (11, 4.2))
+    _axes(ax)
     c1 = _box(ax, 14, 22, 16, 9, "Controller 1\nEqs. 10-21\n(e, $K_p, K_i, K_{py}, K_{iy}$)", "#fde9d9")
     inv = _box(ax, 40, 22, 13, 9, "Eq. 1 inverted\n$\\theta(Y_{ref})$, $dy/d\\theta$")
     c2 = _box(ax, 64, 22, 14, 9, "Controller 2\nRH control\nEqs. 6-8, $N$, $dh$", "#fde9d9")
@@ -93,12 +89,11 @@ def _loop(ax):
     ax.set_xlim(-3, 93)
     ax.set_ylim(-1, 34)
     ax.set_title("Fig. 8: the control system for lifting a ball (one update of Controller 1 per hit k)", fontsize=10)
-    return ax
 
 
 def _controller1(ax):
     """The lower diagram of Fig. 8: Controller 1 inside."""
-    ax = _axes(ax, (11, 5.6))
+    _axes(ax)
     mem = _box(ax, 36, 47, 44, 5.5, "memory $z^{-1}$ (the state): $t(k-1)$, $Y_p(k-1)$, $\\sum e_T$, $\\sum e_y$",
                "#eeeeee", fontsize=8)
     est = _box(ax, 10, 36, 16, 7, "$V_{bf}(k)$ from $T(k)$,\n$Y_p(k-1)$, $Y_p(k)$")
@@ -137,5 +132,4 @@ def _controller1(ax):
     ax.set_xlim(-5, 95)
     ax.set_ylim(-6, 51)
     ax.set_title("Inside Controller 1 at hit k: feedforward (top) plus the time and height PI loops", fontsize=10)
-    return ax
 

@@ -26,7 +26,6 @@ def plot_trajectories(result, ax=None, t_range=None):
     Parameters
     ----------
     result : lifter_lib.sim.simulator.SimResult
-        A simulated run.
     ax : matplotlib.axes.Axes, optional
     t_range : (float, float), optional
         The time window shown [s].
@@ -59,7 +58,6 @@ def plot_peaks(result, ax=None):
     Parameters
     ----------
     result : lifter_lib.sim.simulator.SimResult
-        A simulated run.
     ax : matplotlib.axes.Axes, optional
 
     Returns
