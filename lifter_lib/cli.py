@@ -107,7 +107,7 @@ def _parse_channel(text):
 
 
 def _save_plot(plot, draw, dpi: int) -> None:
-    """Draw ``draw()`` without a display (matplotlib's Agg backend) into the checked target ``plot``."""
+    """Draw ``draw()`` without a display (matplotlib's Agg backend) into the checked ``plot``."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -18,8 +18,6 @@ from .errors import LifterError
 #: figure formats accepted for ``--plot`` (those of matplotlib's that need no LaTeX)
 FIGURE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
 DEFAULT_FIGURE_FORMAT = "png"
-_TMP_PREFIX = ".lifter-"
-_TMP_SUFFIX = ".tmp"
 
 
 @dataclass(frozen=True)
@@ -150,7 +148,7 @@ def write_files(items: Sequence[tuple[OutputTarget, Callable]]) -> list[Path]:
     mode = _default_mode()
     try:
         for target, write in items:
-            fd, tmp = tempfile.mkstemp(prefix=_TMP_PREFIX, suffix=_TMP_SUFFIX, dir=target.path.parent)
+            fd, tmp = tempfile.mkstemp(prefix=".lifter-", suffix=".tmp", dir=target.path.parent)
             staged.append((tmp, target))
             with os.fdopen(fd, "wb") as f:
                 write(f)

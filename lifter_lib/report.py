@@ -60,7 +60,7 @@ class Rule:
 
 
 def _json_safe(v):
-    """``v`` with every NaN or infinite number replaced by None (JSON has neither), tuples as lists."""
+    """``v`` with every NaN or infinite number as None (JSON has neither), tuples as lists."""
     if isinstance(v, (float, np.floating)):
         return float(v) if math.isfinite(v) else None
     if isinstance(v, dict):
@@ -191,9 +191,11 @@ def _chapter4() -> list[Claim]:
     wav = DATA_DIR / "drop_test.wav"
     r = analyze(wav).restitution if wav.exists() else None
     if not wav.exists():
-        claims = [_unmet("e_drop_test", 0.65, "data/drop_test.wav exists", "run python data/make_recordings.py")]
+        claims = [_unmet("e_drop_test", 0.65, "data/drop_test.wav exists",
+                         "run python data/make_recordings.py")]
     elif r is None:
-        claims = [_unmet("e_drop_test", 0.65, "an e from data/drop_test.wav", "no e from data/drop_test.wav")]
+        claims = [_unmet("e_drop_test", 0.65, "an e from data/drop_test.wav",
+                         "no e from data/drop_test.wav")]
     else:
         claims = [Claim.judged(
             "e_drop_test", 0.65, round(r.estimate, 4),
@@ -210,7 +212,8 @@ def _chapter4() -> list[Claim]:
     a = analyze(real)
     r = a.restitution
     if r is None:
-        return claims + [_unmet(*row, "an e from the real recording", f"no e from the real recording: {a.message}")]
+        return claims + [_unmet(*row, "an e from the real recording",
+                                f"no e from the real recording: {a.message}")]
     k = np.arange(r.intervals.size)
     resid = np.log(r.intervals) - np.polyval(np.polyfit(k, np.log(r.intervals), 1), k)
     rms = float(np.sqrt(np.mean(resid**2)))
@@ -254,13 +257,11 @@ def _chapter6() -> list[Claim]:
         errs[name] = [e for _, _, e in phases]
         for (hr, mean, err), tag in zip(phases, ("025", "04"), strict=True):
             tol = 0.01 * hr  # "short of" / "reaches" Hr: an error beyond / within 1 % of Hr
-            if name == "fig9":
-                rules = [Rule("Hr - mean apex [m]", err, ">", tol)]
-            elif name == "fig10":
-                rules = [Rule("Hr - mean apex [m]", err, ">", tol),
-                         Rule("Hr - mean apex [m] (threshold: fig9's error)", err, "<", errs["fig9"][len(errs[name]) - 1])]
-            else:
-                rules = [Rule("|Hr - mean apex| [m]", abs(err), "<=", tol)]
+            short = Rule("Hr - mean apex [m]", err, ">", tol)
+            fig9 = errs["fig9"][-1]
+            closer = Rule("Hr - mean apex [m] (threshold: fig9's error)", err, "<", fig9)
+            rules = {"fig9": [short], "fig10": [short, closer],
+                     "fig11": [Rule("|Hr - mean apex| [m]", abs(err), "<=", tol)]}[name]
             holds = all(x.passes for x in rules)
             note = (f"Hr - mean apex over the last 2 s of the Hr = {hr:g} m phase (mean {mean:.4f} m); "
                     f"status {r.status}")

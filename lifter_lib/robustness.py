@@ -79,7 +79,7 @@ SPECIAL_NAMES = ("gain_scale", "a_ratio", "e_error")  #: the grid names :func:`s
 
 
 def _grid_fields(base: LiftingSetup, x_name: str, x, y_name: str, y, fixed: dict):
-    """The grids as 1-d arrays (their names checked), the grid x × y as :func:`vary` keywords, its shape."""
+    """The grids as 1-d arrays (names checked), x × y as :func:`vary` keywords, and its shape."""
     names = PER_RUN + PER_RUN_C1 + PER_RUN_MOTOR + SPECIAL_NAMES
     for which, name in (("x_name", x_name), ("y_name", y_name)):
         require(name in names, f"{which} must be one of {', '.join(names)}, got {name!r}")
@@ -128,8 +128,8 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
     base = replace(base, a_model=float(base.a_model or base.motor.a))
     specs, setups = [], []
     for g in grids:
-        x_name, y_name = g[0], g[2]
-        x, y, per, shape = _grid_fields(base, *g[:4], g[4] if len(g) > 4 else {})
+        x_name, x, y_name, y = g[:4]
+        x, y, per, shape = _grid_fields(base, x_name, x, y_name, y, g[4] if len(g) > 4 else {})
         runs = vary(base, **per)
         specs.append((x, y, x_name, y_name, shape, len(setups), len(runs)))
         setups.extend(runs)
@@ -140,8 +140,8 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
     ok = kept & (np.abs(err) <= tol)
     out = []
     for x, y, x_name, y_name, shape, i0, n in specs:
-        kept_, err_, ok_ = (v[i0:i0 + n].reshape(shape) for v in (kept, err, ok))
-        out.append(MapResult(x, y, x_name, y_name, kept_, err_, ok_, tol))
+        part = (v[i0:i0 + n].reshape(shape) for v in (kept, err, ok))
+        out.append(MapResult(x, y, x_name, y_name, *part, tol))
     return out
 
 
@@ -274,7 +274,8 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
     require(max_factor >= 1.0, f"max_factor must be >= 1, got {max_factor:g}")
     factors = np.round(np.arange(1.0, max_factor + step / 2, step), 10)
     B = simulate_batch(vary(s, Ki=factors * s.c1.Ki, Kiy=factors * s.c1.Kiy))
-    errors = np.column_stack([h - B.steady_apex(t_from, t1) for _, h, t_from, t1 in _phase_windows(s)])
+    phases = _phase_windows(s)
+    errors = np.column_stack([h - B.steady_apex(t_from, t1) for _, h, t_from, t1 in phases])
     hr = tuple(h for _, h in s.hr)
     reached = ~B.lost & np.all(np.abs(errors) <= tol * np.asarray(hr), axis=1)
     hit = np.nonzero(reached)[0]

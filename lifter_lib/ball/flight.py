@@ -19,7 +19,7 @@ _NEGLIGIBLE_K = 1e-12  #: drag constants k below this [1/m] are negligible (v_t 
 
 
 def _sqrt(x):
-    """``sqrt`` by ``math`` for a Python float (the one-run simulator calls it every sample), else numpy."""
+    """``math.sqrt`` for a Python float (the one-run simulator calls it often), else numpy's."""
     if type(x) is float:
         return math.sqrt(x) if x >= 0.0 else math.nan
     return np.sqrt(x)
@@ -236,7 +236,7 @@ class Ball:
         return np.vectorize(self.state, otypes=[float, float])(h0, v0, t)
 
     def apex(self, h0, v0):
-        """Highest point of the flight, ``h0 + v0^2 / (2 g)`` (Eq. 14 read backwards; see :meth:`rise`).
+        """Highest point of the flight, ``h0 + v0^2 / (2 g)`` (Eq. 14 backwards; see :meth:`rise`).
 
         Parameters
         ----------
@@ -251,7 +251,7 @@ class Ball:
         return float(out) if out.ndim == 0 else out
 
     def above(self, h0, v0, top):
-        """When the ball is above ``top`` (the simulators skip the samples in which it is above the stroke).
+        """When the ball is above ``top`` (the simulators skip the samples it is above the stroke).
 
         Parameters
         ----------

@@ -75,7 +75,7 @@ def lifting_animation(result, t_from: float, t_to: float, *, fps: float = 12.0, 
 
 def _static_scene(ax, lk) -> None:
     """What does not move: a scale bar (cheaper frames than tick labels), the crank's circle, the guide, the shaft."""
-    ax.plot([-0.04, -0.04], [0.05, 0.15], color="0.3", lw=1.5)  # a scale bar instead of tick labels (cheaper frames)
+    ax.plot([-0.04, -0.04], [0.05, 0.15], color="0.3", lw=1.5)
     ax.text(-0.035, 0.1, "10 cm", rotation=90, va="center", fontsize=8)
     circle = np.linspace(0, 2 * np.pi, 60)
     ax.plot(lk.L1 * np.cos(circle), lk.L1 * np.sin(circle), ":", color="0.6", lw=0.8)
