@@ -146,10 +146,8 @@ def plot_runs(runs: dict, axes=None, quantities=("speed", "angle", "input"), sho
     """
     import matplotlib.pyplot as plt
 
-    if axes is None:
-        fig = plt.figure(figsize=(7, 2.4 * len(quantities)))
-    else:
-        fig = np.ravel(axes)[0].figure
+    height = 2.4 * len(quantities)  # [inch]
+    fig = plt.figure(figsize=(7, height)) if axes is None else np.ravel(axes)[0].figure
     view = RunsView(fig, list(runs), quantities, show_replans, axes=axes)
     view.update(runs)
     return fig, view.axes
