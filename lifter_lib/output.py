@@ -1,7 +1,7 @@
 """Writing files safely: checked before any work, written whole, never through a link.
 
-A destination is checked first; each file goes to a temporary file in its folder and is then
-renamed into place, so a failure leaves nothing half-written.
+Each file goes to a temporary file in its folder and is then renamed into place, so a failure
+leaves nothing half-written.
 """
 
 from __future__ import annotations

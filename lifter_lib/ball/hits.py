@@ -52,6 +52,7 @@ def next_hit(gap, t0: float, t1: float, xtol: float = XTOL):
     if g1 > 0.0:
         if d0 >= 0.0:  # moving apart all along (the slope has no zero): no grazing minimum
             return None
+
         def slope(t, _):  # the gap's rate, on the one-entry arrays of the search
             return np.array([gap(float(t[0]))[1]])
 

@@ -1,4 +1,4 @@
-"""Plots of Chapter 7: bifurcation diagram, eigenvalues, success maps, apex sequences, tables."""
+"""Plots of Chapters 7-8: bifurcation diagram, eigenvalues, success maps, apex sequences."""
 
 from __future__ import annotations
 

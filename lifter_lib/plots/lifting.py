@@ -1,8 +1,4 @@
-"""Plots of simulated lifting runs (Chapters 5-6: Figs. 3-4, 9-11).
-
-Each helper takes a :class:`lifter_lib.sim.simulator.SimResult` and an optional ``ax`` and returns the
-axes (or the figure, for the multi-panel :func:`plot_run`).
-"""
+"""Plots of simulated lifting runs (Chapters 5-6: Figs. 3-4, 9-11)."""
 
 from __future__ import annotations
 

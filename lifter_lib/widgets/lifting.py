@@ -1,7 +1,4 @@
-"""Slider apps for Chapters 5-6: open control at constant speed, and Controller 1's lifting run.
-
-Both take the simulator they run (``simulate=``), so a chapter can pass the student's own.
-"""
+"""Slider apps for Chapters 5-6: open control at constant speed, and Controller 1's lifting run."""
 
 from __future__ import annotations
 
