@@ -1,8 +1,4 @@
-"""Plots of simulated lifting runs (Chapters 5-6: Figs. 3-4, 9-11).
-
-Each helper takes a :class:`lifter_lib.sim.simulator.SimResult` and an optional ``ax`` and returns the
-axes (or the figure, for the multi-panel :func:`plot_run`).
-"""
+"""Plots of simulated lifting runs (Chapters 5-6: Figs. 3-4, 9-11)."""
 
 from __future__ import annotations
 
@@ -20,18 +16,15 @@ def _hr_steps(result):
     return np.repeat(t, 2)[1:-1], np.repeat(h, 2)
 
 
-def plot_trajectories(result, ax=None, t_range=None, dt=1e-3):
+def plot_trajectories(result, ax=None, t_range=None):
     """Ball and plate heights against time (Figs. 9-11, upper panel), with Hr dashed.
 
     Parameters
     ----------
     result : lifter_lib.sim.simulator.SimResult
-        A simulated run.
     ax : matplotlib.axes.Axes, optional
     t_range : (float, float), optional
         The time window shown [s].
-    dt : float
-        Time step of the ball's curve [s].
 
     Returns
     -------
@@ -40,7 +33,7 @@ def plot_trajectories(result, ax=None, t_range=None, dt=1e-3):
     ax = _new_ax(ax, (9, 3.2))
     s = result.setup
     t_end = result.t[-1] + s.motor.ts if len(result.t) else s.duration
-    t = np.arange(0.0, t_end, dt)
+    t = np.arange(0.0, t_end, 1e-3)
     ax.plot(t, result.ball_at(t), lw=1.0, label="ball")
     ax.plot(result.t, result.plate_height, lw=1.0, label="plate")
     if s.controller == "controller1":
@@ -61,7 +54,6 @@ def plot_peaks(result, ax=None):
     Parameters
     ----------
     result : lifter_lib.sim.simulator.SimResult
-        A simulated run.
     ax : matplotlib.axes.Axes, optional
 
     Returns
