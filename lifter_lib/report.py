@@ -255,11 +255,10 @@ def _chapter6() -> list[Claim]:
         r = simulate(preset(name))
         phases = phase_peak_errors(r)
         errs[name] = [e for _, _, e in phases]
-        for (hr, mean, err), tag in zip(phases, ("025", "04"), strict=True):
+        for i, ((hr, mean, err), tag) in enumerate(zip(phases, ("025", "04"), strict=True)):
             tol = 0.01 * hr  # "short of" / "reaches" Hr: an error beyond / within 1 % of Hr
             short = Rule("Hr - mean apex [m]", err, ">", tol)
-            fig9 = errs["fig9"][-1]
-            closer = Rule("Hr - mean apex [m] (threshold: fig9's error)", err, "<", fig9)
+            closer = Rule("Hr - mean apex [m] (threshold: fig9's error at this Hr)", err, "<", errs["fig9"][i])
             rules = {"fig9": [short], "fig10": [short, closer],
                      "fig11": [Rule("|Hr - mean apex| [m]", abs(err), "<=", tol)]}[name]
             holds = all(x.passes for x in rules)
