@@ -31,5 +31,5 @@ def test_gains_app_builds():
     from lifter_lib.widgets.beyond import gains_app
 
     app = gains_app(duration=2.0)
-    assert len(app.children) == 2 and app.result["collisions"] is not None
+    assert len(app.children) == 3 and app.result["collisions"] is not None  # two rows of sliders and the caption
     plt.close("all")

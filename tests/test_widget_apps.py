@@ -152,7 +152,7 @@ def test_live_png_decodes_to_the_rendered_pixels():
     live = LiveFigure(_LineView(new_figure((3, 2))))
     live.view.update(1.0)
     png = live.png()
-    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), live.render()[..., :3])  # opaque: RGB
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), live.render())
 
 
 class _LineView(View):

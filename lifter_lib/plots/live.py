@@ -23,21 +23,22 @@ def new_figure(figsize=(8.0, 3.6), dpi: float = 100) -> Figure:
 
 
 def png_of(rgba: np.ndarray) -> bytes:
-    """Encode RGBA pixels (``canvas.buffer_rgba()``, opaque) as an RGB PNG.
+    """Encode RGBA pixels (``canvas.buffer_rgba()``) as PNG.
 
     Every row keeps PNG filter type 0 (none) and zlib runs at level 1. Pillow tries all five row
     filters on every row; for flat-coloured plots that costs about twice the time and gains
     nothing in size, and the encoding is most of a slider move's time in the kernel.
     """
     h, w = rgba.shape[:2]
-    rows = np.zeros((h, 1 + 3 * w), np.uint8)  # a leading 0 on each row: filter type none
-    rows[:, 1:] = rgba[..., :3].reshape(h, 3 * w)
+    rows = np.empty((h, 1 + 4 * w), np.uint8)
+    rows[:, 0] = 0  # each row starts with its filter type: none
+    rows[:, 1:] = rgba.reshape(h, 4 * w)
 
     def chunk(kind: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
-    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)  # 8-bit RGB, no interlace
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows.tobytes(), 1))
+    header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)  # 8-bit RGBA, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows, 1))
             + chunk(b"IEND", b""))
 
 

@@ -76,17 +76,17 @@ class LiveApp(W.VBox):
         self.failure, self.user_code = failure, user_code
         self.live = LiveFigure(view)
         self.png, self.message, self.error, self.result = b"", "", False, None
-        self._ids = {"caption": uuid.uuid4().hex, "figure": uuid.uuid4().hex}
+        self._figure_id = uuid.uuid4().hex
         self._displayed = False
         self._scheduled = False
-        self._shown_caption = None
+        self.caption = W.HTML()  # a widget: a new caption is one small comm message, not a new output
         self.moves = {"drawn": 0, "deferred": 0, "merged": 0}
         self.timings_ms = {"compute": [], "draw": [], "encode": []}
         LiveApp.instances.add(self)
         rows = rows if rows is not None else [[name] for name in self.controls]
         boxes = [W.HBox([self.controls[n] for n in row]) if len(row) > 1 else self.controls[row[0]]
                  for row in rows]
-        super().__init__(children=boxes)
+        super().__init__(children=[*boxes, self.caption])
         for w in self.controls.values():
             w.observe(self._on_change, names="value")
         self.refresh()
@@ -128,16 +128,16 @@ class LiveApp(W.VBox):
         return True
 
     def _say(self, text: str, error: bool = False, figure: bool = False) -> None:
-        """Set the caption (a message when ``error``); push it, and the figure, to the screen."""
+        """Set the caption (a message when ``error``); push the figure to the screen."""
         self.message, self.error = text, error
-        if self._displayed:
+        style = "white-space:pre-wrap;font-family:monospace;font-size:12px;min-height:1.4em"
+        caption = f'<div style="{style}{";color:#b00000" if error else ""}">{html.escape(text)}</div>'
+        if self.caption.value != caption:
+            self.caption.value = caption
+        if self._displayed and figure:
             from IPython.display import update_display
 
-            if (text, error) != self._shown_caption:
-                update_display(self._caption_bundle(), raw=True, display_id=self._ids["caption"])
-                self._shown_caption = (text, error)
-            if figure:
-                update_display(self._figure_bundle(), raw=True, display_id=self._ids["figure"])
+            update_display(self._figure_bundle(), raw=True, display_id=self._figure_id)
 
     def _on_change(self, change) -> None:
         loop = _kernel_event()
@@ -158,25 +158,16 @@ class LiveApp(W.VBox):
         except Exception as exc:  # noqa: BLE001 - a callback must never die silently
             self._say(f"Error while drawing: {type(exc).__name__}: {exc}", error=True)
 
-    def _caption_bundle(self) -> dict:
-        body = html.escape(self.message)
-        style = "white-space:pre-wrap;font-family:monospace;font-size:12px;min-height:1.4em"
-        if self.error:
-            style += ";color:#b00000"
-        return {"text/html": f'<div style="{style}">{body}</div>', "text/plain": self.message}
-
     def _figure_bundle(self) -> dict:
         return {"image/png": base64.b64encode(self.png).decode("ascii"),
                 "text/plain": f"<figure: {type(self.view).__name__}>"}
 
     def _ipython_display_(self) -> None:
-        """Show the controls (a widget), the caption and the figure (outputs updated in place)."""
+        """Show the controls and the caption (one widget), then the figure (an output updated in place)."""
         from IPython.display import display
 
         display(self._repr_mimebundle_(), raw=True)
-        display(self._caption_bundle(), raw=True, display_id=self._ids["caption"])
-        display(self._figure_bundle(), raw=True, display_id=self._ids["figure"])
-        self._shown_caption = (self.message, self.error)
+        display(self._figure_bundle(), raw=True, display_id=self._figure_id)
         self._displayed = True
 
 
