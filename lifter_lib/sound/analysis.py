@@ -200,27 +200,37 @@ def _scan(src: AudioSource, settings: DetectorSettings) -> _Scan:
 
 
 def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
-    """Feed every candidate, with the few ms of audio around it, to its channel's refiner: from
-    memory, or reading the source again block by block and keeping only the last block's tail."""
+    """Feed every candidate, with the few ms of audio around it, to its channel's refiner; then
+    the spans where the bounces after a run are due."""
     if data is not None:
         for c, (fs, ws) in enumerate(zip(frames, wins, strict=True)):
             x = np.ascontiguousarray(data[:, c])
             for f, (a, z), y in zip(fs, ws, band_windows(refiners[c].sos, x, ws), strict=True):
                 refiners[c].add(f, a, x[a:z], y)
-        return
-    todo = sorted((a, z, c, int(f)) for c, (fs, ws) in enumerate(zip(frames, wins, strict=True))
-                  for f, (a, z) in zip(fs, ws, strict=True))
+    else:
+        todo = [(a, z, c, int(f)) for c, (fs, ws) in enumerate(zip(frames, wins, strict=True))
+                for f, (a, z) in zip(fs, ws, strict=True)]
+        for (a, _, c, f), x in _windows(src, todo):
+            refiners[c].add(f, a, x)
+    due = [(a, z, c, run) for c, r in enumerate(refiners) for (a, z), run in r.due()]
+    for (a, _, c, run), x in (((d, data[d[0]:d[1], d[2]]) for d in due) if data is not None else _windows(src, due)):
+        refiners[c].extend(x, a, run)
+
+
+def _windows(src: AudioSource, todo):
+    """``(item, samples)`` of every ``item = (a, z, channel, ...)`` of ``todo``, in the order of ``a``,
+    reading the source block by block and keeping only the last block's tail."""
+    todo = sorted(todo, key=lambda d: d[:3])
     if not todo:
         return
-    span = max(z - a for a, z, _, _ in todo)
+    span = max(d[1] - d[0] for d in todo)
     buf, buf0, i = np.zeros((0, src.n_channels)), 0, 0
     for blk in src.blocks():
         keep = max(0, buf.shape[0] - span)
         buf, buf0 = np.concatenate([buf[keep:], blk]), buf0 + keep
-        end = buf0 + buf.shape[0]
-        while i < len(todo) and todo[i][1] <= end:
-            a, z, c, f = todo[i]
-            refiners[c].add(f, a, buf[a - buf0: z - buf0, c].copy())
+        while i < len(todo) and todo[i][1] <= buf0 + buf.shape[0]:
+            a, z, c = todo[i][:3]
+            yield todo[i], buf[a - buf0: z - buf0, c].copy()
             i += 1
         if i == len(todo):
             break

@@ -5,6 +5,9 @@ candidates (a jump of ``jump_db``), its 4 ms sums over the noise's spread the fa
 loudest wins and holds off the next ``hold_off_s``. An Akaike picker places the onset, on the first
 difference for a loud burst (to a fraction of a sample), on the band-passed signal for a faint one;
 its SNR gives a confidence, and onsets below ``min_confidence`` are only :attr:`Impacts.weak_times`.
+After the last impact of a run whose intervals shrink like a bounce's, the next is looked for where
+it is due, t_k + r (t_k - t_(k-1)): the best match of the run's last loud impact (its band-passed
+first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands :data:`MATCH_Z` spreads out.
 """
 
 from __future__ import annotations
@@ -30,6 +33,10 @@ FAINT_Z = 8.0 / 12.0
 ONSET_BAND_HZ = (600.0, 6000.0)
 #: a burst whose first difference stands this far out of the noise's [dB] is timed on it
 SHARP_DB = 18.0
+#: a due bounce is looked for within this share of its predicted interval (and 2 ms) of where it is due
+PREDICT_WINDOW = 0.1
+#: ... and counts where its match with the template stands this many of the match's spreads in noise out
+MATCH_Z = 6.0
 
 
 @dataclass(frozen=True)
@@ -480,6 +487,7 @@ class OnsetRefiner:
         self.rows: list[tuple] = []
         self.weak: list[float] = []
         self.prev_end = quiet_lead
+        self.template = None
 
     def add(self, frame: int, a: int, w: np.ndarray, y: np.ndarray | None = None) -> None:
         """The candidate at ``frame``, with the samples ``w`` from index ``a`` around it (and ``y``,
@@ -496,9 +504,51 @@ class OnsetRefiner:
             return
         self.rows.append((onset / self.sr, peak, conf, snr))
         self.prev_end = int(onset) + 1
+        k, n = onset - a, int(round(0.004 * self.sr))
+        if snr >= 20 and int(k) + n <= y.size:  # the latest loud impact: the template of faint ones
+            self.template = (y[int(k): int(k) + n].copy(), k - int(k), peak)
+
+    def due(self):
+        """Sample range ``(a, z)`` after the last impact of a run of shrinking intervals in which its
+        next bounces are due (None if there is none), and that run's last three times."""
+        t = np.array([r[0] for r in self.rows])
+        for i in range(2, t.size) if self.template is not None else ():
+            r = (t[i] - t[i - 1]) / (t[i - 1] - t[i - 2])
+            p = t[i] + r * (t[i] - t[i - 1]) * (1 + PREDICT_WINDOW) + 0.002
+            if 0.3 <= r <= 0.98 and (i + 1 == t.size or t[i + 1] > p):
+                end = t[i] + min(3.0, (t[i] - t[i - 1]) * r / (1 - r) * 1.2 + 0.05)
+                z = int(min(end, t[i + 1] if i + 1 < t.size else end) * self.sr)
+                yield (int(t[i] * self.sr), z), t[i - 2: i + 1]
+
+    def extend(self, x: np.ndarray, a: int, run) -> None:
+        """Add the bounces due after ``run`` (three times [s]) found in ``x`` (samples from index ``a``)."""
+        from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
+        tm, frac, peak = self.template
+        n, y, sr = tm.size, sps.sosfilt(self.sos, x - x[0]), self.sr
+        r = (run[2] - run[1]) / (run[1] - run[0])
+        t0, t1 = run[1:]
+        while r * (t1 - t0) >= 1.2 * self.settings.hold_off_s:
+            T = r * (t1 - t0)
+            lo, hi = (int(round((t1 + T + s * (PREDICT_WINDOW * T + 0.002)) * sr)) - a for s in (-1, 1))
+            s0 = lo - (hi - lo) - n
+            if s0 < 0 or hi + 2 * n > y.size:
+                return
+            mf = np.correlate(y[s0: hi + 2 * n], tm, "valid")
+            j = int(np.argmax(mf))
+            sg = 1.4826 * float(np.median(np.abs(mf))) + 1e-30
+            if not (lo - s0 <= j <= hi - s0 and mf[j] >= MATCH_Z * sg):
+                return
+            den = mf[j - 1] - 2 * mf[j] + mf[j + 1]
+            onset = (a + s0 + j + frac + (0.5 * (mf[j - 1] - mf[j + 1]) / den if den < 0 else 0.0)) / sr
+            snr = 20 * math.log10(mf[j] / sg)
+            if _confidence(snr) < self.settings.min_confidence:
+                return
+            self.rows.append((onset, peak * mf[j] / float(tm @ tm), _confidence(snr), snr))
+            self.weak = [w for w in self.weak if abs(w - onset) > PREDICT_WINDOW * T + 0.002]
+            t0, t1 = t1, onset
 
     def impacts(self) -> Impacts:
         """Everything added so far."""
-        arr = np.array(self.rows, dtype=float).reshape(-1, 4)
+        arr = np.array(sorted(self.rows), dtype=float).reshape(-1, 4)
         return Impacts(arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy(), arr[:, 3].copy(), self.sr,
                        self.method, np.array(self.weak, dtype=float))
