@@ -25,7 +25,6 @@ from .detection import (
     OnsetRefiner,
     _as_recording,
     as_settings,
-    band_windows,
     candidate_frames,
     envelope_from_energy,
     refine_windows,
@@ -204,14 +203,14 @@ def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
     the spans where the bounces after a run are due."""
     if data is not None:
         for c, (fs, ws) in enumerate(zip(frames, wins, strict=True)):
-            x = np.ascontiguousarray(data[:, c])
-            for f, (a, z), y in zip(fs, ws, band_windows(refiners[c].sos, x, ws), strict=True):
-                refiners[c].add(f, a, x[a:z], y)
+            a, z = np.array(ws, dtype=np.int64).reshape(-1, 2).T
+            for g in np.split(np.arange(a.size), np.flatnonzero(np.diff(z - a)) + 1) if a.size else ():
+                refiners[c].add(fs[g], a[g], data[:, c][a[g][:, None] + np.arange(z[g[0]] - a[g[0]])])
     else:
         todo = [(a, z, c, int(f)) for c, (fs, ws) in enumerate(zip(frames, wins, strict=True))
                 for f, (a, z) in zip(fs, ws, strict=True)]
         for (a, _, c, f), x in _windows(src, todo):
-            refiners[c].add(f, a, x)
+            refiners[c].add(np.array([f]), np.array([a]), x[None])
     due = [(a, z, c, run) for c, r in enumerate(refiners) for (a, z), run in r.due()]
     for (a, _, c, run), x in (((d, data[d[0]:d[1], d[2]]) for d in due) if data is not None else _windows(src, due)):
         refiners[c].extend(x, a, run)

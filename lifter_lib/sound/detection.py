@@ -359,114 +359,74 @@ def refine_windows(frames: np.ndarray, hop: int, sample_rate: int, settings: Det
 
 
 # ----- onsets --------------------------------------------------------------------------------------
-def _aic_onset(w: np.ndarray, k_min: int, var_floor: float = 0.0) -> float | None:
-    """Change-point of variance in ``w`` where the variance rises (Akaike picker), at k >= k_min."""
-    n = w.size
-    k0 = max(2, k_min)
-    if n < 8 or k0 >= n - 2:
-        return None
-    c1 = np.cumsum(w)
-    c2 = np.cumsum(w * w)
-    k = np.arange(k0, n - 2)
-    a1, a2 = c1[k0 - 1: n - 3], c2[k0 - 1: n - 3]
-    m1 = a1 / k
-    v1 = a2 / k - m1 * m1
-    n2 = n - k
-    m2 = (c1[-1] - a1) / n2
-    v2 = (c2[-1] - a2) / n2 - m2 * m2
-    tiny = max(1e-30 + 1e-12 * v2.max(), var_floor)
-    aic = k * np.log(np.maximum(v1, tiny)) + n2 * np.log(np.maximum(v2, tiny))
-    aic[v2 <= v1] = np.inf
-    j = int(np.argmin(aic))
-    if not np.isfinite(aic[j]):
-        return None
-    frac = 0.0
-    if 0 < j < aic.size - 1 and np.isfinite(aic[j - 1]) and np.isfinite(aic[j + 1]):
-        a, b, c = aic[j - 1], aic[j], aic[j + 1]
-        den = a - 2 * b + c
-        if den > 0:
-            frac = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
-    return float(k[j] + frac)
+def _pick(d: np.ndarray, rel: np.ndarray, hop: int, sr: int, var_floor: float, clipped_rule: bool):
+    """Onset ``k`` (fractional index into each row of ``d``) of the burst near ``rel`` where the
+    variance rises (Akaike picker on the row up to 3 samples past its peak, k >= rel - 2 ms), the
+    noise rms before it, and which rows have one."""
+    m, n = d.shape
+    K, rows, ad = np.arange(n), np.arange(m), np.abs(d)
+    top = np.argmax(np.where(K >= np.maximum(0, rel - hop)[:, None], ad, -1.0), axis=1)
+    end = np.minimum(top + 3, n)  # the row's length for the picker
+    k0 = np.maximum(2, rel - int(round(0.002 * sr)))
+    ok = (rel - hop < n) & (end >= 8) & (k0 < end - 2)
+    c1, c2 = np.cumsum(d, axis=1), np.cumsum(d * d, axis=1)
+    kk, a1, a2 = K[1:], c1[:, :-1], c2[:, :-1]
+    n2 = np.maximum(end[:, None] - kk, 1)
+    valid = (kk >= k0[:, None]) & (kk <= end[:, None] - 3)
+    v1 = a2 / kk - (a1 / kk) ** 2
+    v2 = (c2[rows, end - 1][:, None] - a2) / n2 - ((c1[rows, end - 1][:, None] - a1) / n2) ** 2
+    tiny = np.maximum(1e-30 + 1e-12 * np.where(valid, v2, -np.inf).max(axis=1, initial=-np.inf), var_floor)[:, None]
+    aic = kk * np.log(np.maximum(v1, tiny)) + n2 * np.log(np.maximum(v2, tiny))
+    aic[~valid | (v2 <= v1)] = np.inf
+    j = np.argmin(aic, axis=1)
+    ok &= np.isfinite(aic[rows, j])
+    a, b, c = (aic[rows, np.clip(j + s, 0, n - 2)] for s in (-1, 0, 1))
+    den = np.where(np.isfinite(a) & np.isfinite(c) & (j > 0), a - 2 * b + c, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = kk[j] + np.where(den > 0, np.clip(0.5 * (a - c) / np.where(den > 0, den, 1.0), -0.5, 0.5), 0.0)
+    ki = k.astype(int)
+    nn = ki - max(1, int(round(0.0002 * sr)))  # the noise before the onset
+    ok &= nn >= max(1, int(round(0.001 * sr)))  # enough to say how clearly the burst stands out
+    nrms = np.maximum(np.sqrt(np.maximum(c2[rows, np.maximum(nn, 1) - 1], 0) / np.maximum(nn, 1)),
+                      max(math.sqrt(var_floor), 1e-15))
+    if clipped_rule:  # a clipped burst steps, then rails: its first sample 5 sigma out, if clearly earlier
+        out = (K >= np.maximum(2, ki - int(round(0.001 * sr)))[:, None]) & (K <= ki[:, None]) & (ad > 5 * nrms[:, None])
+        first = np.argmax(out, axis=1)
+        k = np.where(out.any(axis=1) & (first < k - 0.0001 * sr), first, k)
+    return ok, k, nrms
 
 
-def _pick(d: np.ndarray, rel: int, hop: int, sample_rate: int, var_floor: float, clipped_rule: bool):
-    """Onset ``k`` (fractional index into ``d``) of the burst near ``rel`` and the noise rms before it."""
-    lo_top = max(0, rel - hop)
-    if lo_top >= d.size:
-        return None
-    top = lo_top + int(np.argmax(np.abs(d[lo_top:])))
-    k = _aic_onset(d[: top + 3], max(2, rel - int(round(0.002 * sample_rate))), var_floor)
-    if k is None:
-        return None
-    ki = int(k)
-    noise = d[: max(0, ki - max(1, int(round(0.0002 * sample_rate))))]
-    if noise.size < int(round(0.001 * sample_rate)):
-        return None  # too little signal before the onset to say how clearly it stands out
-    nrms = max(math.sqrt(float(noise @ noise) / noise.size), math.sqrt(var_floor), 1e-15)
-    # A clipped burst starts with a small step and then rails: the variance change-point can
-    # come late. The first sample far out of the noise (5 sigma) in the 1 ms before it wins if
-    # it is clearly earlier.
-    j0 = max(2, ki - int(round(0.001 * sample_rate)))
-    out = np.flatnonzero(np.abs(d[j0:ki + 1]) > 5 * nrms) if clipped_rule else ()
-    if len(out) and j0 + out[0] < k - 0.0001 * sample_rate:
-        k = float(j0 + out[0])
-    return k, nrms
+def _after_max(x: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Largest |x| of each row from index ``int(k)`` on."""
+    return np.where(np.arange(x.shape[1]) >= k.astype(int)[:, None], np.abs(x), 0.0).max(axis=1)
 
 
-def _refine_onset(w: np.ndarray, w0: int, frame: int, hop: int, sample_rate: int, var_floor: float,
-                  y: np.ndarray, lower: int = 0):
-    """Onset (fractional sample index), peak amplitude and SNR [dB] (in :data:`ONSET_BAND_HZ`) of the
-    burst near ``frame``: a loud one timed on the first difference (sharpest), a fainter one
-    on the band-passed ``y`` (the difference loses some 10 dB of a 1 kHz mode to hiss)."""
-    cut = max(0, lower - w0)
-    w, y, w0 = w[cut:], y[cut:], w0 + cut
-    if w.size < 16:
-        return None
-    rel = frame * hop - w0
-    d = np.diff(w)
-    smooth = max(1, int(round(sample_rate / 24_000)))
-    if smooth > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
-        d = np.convolve(d, np.ones(smooth) / smooth, mode="same")
-    got = _pick(d, rel, hop, sample_rate, var_floor, True)
-    if got is not None and _db(np.abs(d[int(got[0]):]).max(), got[1]) >= SHARP_DB:
-        k = got[0] + 1.0
-    else:
-        got = _pick(y, rel, hop, sample_rate, 0.0, False)
-        if got is None:
-            return None
-        k = got[0]
-    snr = _db(np.abs(y[int(k):]).max(), y[: max(1, int(k) - max(1, int(round(0.0002 * sample_rate))))])
-    onset = w0 + k
-    i0 = int(onset) - w0
-    seg = w[i0: i0 + int(0.003 * sample_rate)]
-    peak = float(np.abs(seg - w[: i0 + 1].sum() / (i0 + 1)).max()) if seg.size else 0.0
-    return onset, peak, snr
-
-
-def _db(peak: float, noise) -> float:
-    """``peak`` over ``noise`` (an rms, or samples whose rms is taken) [dB]."""
-    rms = noise if np.isscalar(noise) else math.sqrt(float(noise @ noise) / max(1, noise.size))
-    return 20 * math.log10(max(float(peak), 1e-15) / max(rms, 1e-15))
-
-
-def band_windows(sos, x: np.ndarray, wins) -> list:
-    """``x[a:z]`` in :data:`ONSET_BAND_HZ` for every window ``(a, z)``, each filtered from its first
-    sample on; the windows of the commonest length in one call."""
+def _refine_rows(w: np.ndarray, y: np.ndarray, rel: np.ndarray, hop: int, sr: int, var_floor: float):
+    """Onsets (fractional index into each row), peak amplitudes and SNRs [dB] (in :data:`ONSET_BAND_HZ`)
+    of the bursts near ``rel`` in the rows ``w`` (band-passed: ``y``), and which rows have one: a loud
+    one timed on the first difference (sharpest), a fainter one on ``y`` (the difference loses some
+    10 dB of a 1 kHz mode to hiss)."""
     from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
-    if not len(wins):
-        return []
-    lens = np.array([z - a for a, z in wins])
-    n = int(np.bincount(lens).argmax())
-    same = np.flatnonzero(lens == n)
-    out = [None] * len(wins)
-    if same.size:
-        w = x[np.array([wins[i][0] for i in same])[:, None] + np.arange(n)]
-        for i, y in zip(same, sps.sosfilt(sos, w - w[:, :1], axis=1), strict=True):
-            out[i] = y
-    for i in np.flatnonzero(lens != n):
-        a, z = wins[i]
-        out[i] = sps.sosfilt(sos, x[a:z] - x[a])
-    return out
+    d = np.diff(w, axis=1)
+    sm = max(1, int(round(sr / 24_000)))
+    if sm > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
+        d = sps.lfilter(np.ones(sm) / sm, 1.0, np.pad(d, ((0, 0), (0, (sm - 1) // 2))), axis=1)[:, (sm - 1) // 2:]
+    ok, k, nrms = _pick(d, rel, hop, sr, var_floor, True)
+    sharp = ok & (20 * np.log10(np.maximum(_after_max(d, np.where(ok, k, 0)), 1e-15) / nrms) >= SHARP_DB)
+    k = np.where(sharp, k + 1.0, 0.0)
+    if not sharp.all():
+        ok2, k2, _ = _pick(y[~sharp], rel[~sharp], hop, sr, 0.0, False)
+        ok[~sharp], k[~sharp] = ok2, k2
+    k = np.where(ok, k, 2.0)
+    ki, rows, m03 = k.astype(int), np.arange(w.shape[0]), int(0.003 * sr)
+    nn = np.maximum(1, ki - max(1, int(round(0.0002 * sr))))
+    y2 = np.cumsum(y * y, axis=1)[rows, nn - 1] / nn
+    snr = 20 * np.log10(np.maximum(_after_max(y, k), 1e-15) / np.maximum(np.sqrt(y2), 1e-15))
+    K = np.arange(w.shape[1])
+    mean = np.cumsum(w, axis=1)[rows, ki] / (ki + 1)
+    near = (K >= ki[:, None]) & (K < ki[:, None] + m03)
+    peak = np.where(near, np.abs(w - mean[:, None]), 0.0).max(axis=1)
+    return ok & (w.shape[1] >= 16), k, peak, snr
 
 
 def _confidence(snr_db: float) -> float:
@@ -475,8 +435,8 @@ def _confidence(snr_db: float) -> float:
 
 
 class OnsetRefiner:
-    """Refines candidate frames into onsets one at a time, in order, keeping only a few numbers
-    per impact (its time, amplitude, confidence and SNR), never the audio around it."""
+    """Refines candidate frames into onsets, in order, keeping only a few numbers per impact (its
+    time, amplitude, confidence and SNR), never the audio around it."""
 
     def __init__(self, sample_rate: int, subtype: str, settings: DetectorSettings, quiet_lead: int = 0,
                  method: str = "onset"):
@@ -489,24 +449,28 @@ class OnsetRefiner:
         self.prev_end = quiet_lead
         self.template = None
 
-    def add(self, frame: int, a: int, w: np.ndarray, y: np.ndarray | None = None) -> None:
-        """The candidate at ``frame``, with the samples ``w`` from index ``a`` around it (and ``y``,
-        their :func:`band_windows`, if already made)."""
-        y = band_windows(self.sos, w, [(0, w.size)])[0] if y is None else y
-        got = _refine_onset(w, a, int(frame), self.hop, self.sr, self.var_floor, y, lower=self.prev_end)
-        if got is None:
-            self.weak.append((int(frame) * self.hop + self.hop / 2) / self.sr)
-            return
-        onset, peak, snr = got
-        conf = _confidence(snr)
-        if conf < self.settings.min_confidence:
-            self.weak.append(onset / self.sr)
-            return
-        self.rows.append((onset / self.sr, peak, conf, snr))
-        self.prev_end = int(onset) + 1
-        k, n = onset - a, int(round(0.004 * self.sr))
-        if snr >= 20 and int(k) + n <= y.size:  # the latest loud impact: the template of faint ones
-            self.template = (y[int(k): int(k) + n].copy(), k - int(k), peak)
+    def add(self, frames: np.ndarray, starts: np.ndarray, w: np.ndarray) -> None:
+        """The candidates at ``frames`` (in order), each with a row of ``w``: the samples from
+        ``starts`` on around it. An onset must come after the previous one."""
+        from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
+        y = sps.sosfilt(self.sos, w - w[:, :1], axis=1)
+        rel = np.asarray(frames) * self.hop - starts
+        got = _refine_rows(w, y, rel, self.hop, self.sr, self.var_floor)
+        for i, (f, a) in enumerate(zip(frames, starts, strict=True)):
+            ok, k, peak, snr = (g[i] for g in got)
+            cut = self.prev_end - a
+            if cut > 0:  # the window reaches back before the previous onset: it starts after it
+                ok, k, peak, snr = (g[0] for g in _refine_rows(w[i:i + 1, cut:], y[i:i + 1, cut:], rel[i:i + 1] - cut,
+                                                               self.hop, self.sr, self.var_floor))
+                k += cut
+            if not ok or _confidence(snr) < self.settings.min_confidence:
+                self.weak.append((a + k if ok else int(f) * self.hop + self.hop / 2) / self.sr)
+                continue
+            self.rows.append(((a + k) / self.sr, peak, _confidence(snr), snr))
+            self.prev_end = int(a + k) + 1
+            n = int(round(0.004 * self.sr))
+            if snr >= 20 and int(k) + n <= y.shape[1]:  # the latest loud impact: the template of faint ones
+                self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak)
 
     def due(self):
         """Sample range ``(a, z)`` after the last impact of a run of shrinking intervals in which its
