@@ -325,24 +325,26 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     blocked = np.zeros(e.size + 1, bool)
     accepted: list[int] = []
     span = max(1, int(round(0.003 / dt)))
-    _accept(cand, guard, lambda s, t: s, lambda s, t: e[s:t + span].max(), hold, blocked, accepted)
-    # a faint burst is placed at its loudest frame in the run and 4 ms on
-    _accept(faint, guard, lambda s, t: s + int(np.argmax(e[s:t + nl])), lambda s, t: e[s:t + nl].max(), hold,
-            blocked, accepted)
+    _accept(cand, guard, e, span, False, hold, blocked, accepted)
+    _accept(faint, guard, e, nl, True, hold, blocked, accepted)  # a faint one: at its loudest frame
     return np.sort(np.array(accepted, dtype=np.int64))
 
 
-def _accept(cand, guard, place, strength, hold, blocked, accepted) -> None:
-    """Runs of ``cand`` from frame ``guard`` on, loudest first, each blocking ``hold`` frames after it
-    (and a fifth of that before: a pre-echo is not a bounce); appends to ``accepted``."""
+def _accept(cand, guard, e, ext, at_peak: bool, hold, blocked, accepted) -> None:
+    """Runs of ``cand`` from frame ``guard`` on, loudest (in ``e``, over the run and ``ext`` frames on)
+    first, each blocking ``hold`` frames after it (and a fifth of that before: a pre-echo is not a
+    bounce); appends to ``accepted`` their first frames, or (``at_peak``) their loudest."""
     edges = np.flatnonzero(np.diff(np.concatenate([[0], cand.view(np.int8), [0]])))
-    starts, ends = edges[::2], edges[1::2] - 1
+    starts, stops = edges[::2], np.minimum(edges[1::2] - 1 + ext, e.size)
     keep = starts >= guard
-    starts, ends = starts[keep], ends[keep]
+    starts, stops = starts[keep], stops[keep]
     if starts.size == 0:
         return
-    frames = np.array([place(s, t) for s, t in zip(starts, ends, strict=True)])
-    order = np.argsort(-np.array([strength(s, t) for s, t in zip(starts, ends, strict=True)]), kind="stable")
+    strength = np.maximum.reduceat(np.append(e, 0.0), np.column_stack([starts, stops]).ravel())[::2]
+    frames = starts
+    if at_peak:
+        frames = np.array([s + int(np.argmax(e[s:z])) for s, z in zip(starts, stops, strict=True)])
+    order = np.argsort(-strength, kind="stable")
     after_n, before_n = int(np.ceil(hold)), int(np.ceil(0.2 * hold))
     for i in order:
         f = frames[i]
@@ -406,11 +408,11 @@ def _refine_rows(w: np.ndarray, y: np.ndarray, rel: np.ndarray, hop: int, sr: in
     of the bursts near ``rel`` in the rows ``w`` (band-passed: ``y``), and which rows have one: a loud
     one timed on the first difference (sharpest), a fainter one on ``y`` (the difference loses some
     10 dB of a 1 kHz mode to hiss)."""
-    from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
     d = np.diff(w, axis=1)
-    sm = max(1, int(round(sr / 24_000)))
+    sm, n = max(1, int(round(sr / 24_000))), d.shape[1]
     if sm > 1:  # above 24 kHz, a short symmetric average keeps the band below ~12 kHz
-        d = sps.lfilter(np.ones(sm) / sm, 1.0, np.pad(d, ((0, 0), (0, (sm - 1) // 2))), axis=1)[:, (sm - 1) // 2:]
+        p, s = np.pad(d, ((0, 0), (sm - 1, sm))), (sm - 1) // 2
+        d = sum(p[:, s + t: s + t + n] for t in range(sm)) / sm
     ok, k, nrms = _pick(d, rel, hop, sr, var_floor, True)
     sharp = ok & (20 * np.log10(np.maximum(_after_max(d, np.where(ok, k, 0)), 1e-15) / nrms) >= SHARP_DB)
     k = np.where(sharp, k + 1.0, 0.0)
@@ -431,7 +433,7 @@ def _refine_rows(w: np.ndarray, y: np.ndarray, rel: np.ndarray, hop: int, sr: in
 
 def _confidence(snr_db: float) -> float:
     """Confidence of an onset from its SNR [dB]: 0 at 6 dB, 1 at 30 dB, linear between."""
-    return float(np.clip((snr_db - 6.0) / 24.0, 0.0, 1.0))
+    return min(1.0, max(0.0, (float(snr_db) - 6.0) / 24.0))
 
 
 class OnsetRefiner:
@@ -488,16 +490,17 @@ class OnsetRefiner:
         """Add the bounces due after ``run`` (three times [s]) found in ``x`` (samples from index ``a``)."""
         from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
         tm, frac, peak = self.template
-        n, y, sr = tm.size, sps.sosfilt(self.sos, x - x[0]), self.sr
+        n, sr = tm.size, self.sr
         r = (run[2] - run[1]) / (run[1] - run[0])
         t0, t1 = run[1:]
         while r * (t1 - t0) >= 1.2 * self.settings.hold_off_s:
             T = r * (t1 - t0)
             lo, hi = (int(round((t1 + T + s * (PREDICT_WINDOW * T + 0.002)) * sr)) - a for s in (-1, 1))
             s0 = lo - (hi - lo) - n
-            if s0 < 0 or hi + 2 * n > y.size:
+            if s0 < 0 or hi + 2 * n > x.size:
                 return
-            mf = np.correlate(y[s0: hi + 2 * n], tm, "valid")
+            y = sps.sosfilt(self.sos, x[: hi + 2 * n] - x[0])  # only as far as needed: most runs end here
+            mf = np.correlate(y[s0:], tm, "valid")
             j = int(np.argmax(mf))
             sg = 1.4826 * float(np.median(np.abs(mf))) + 1e-30
             if not (lo - s0 <= j <= hi - s0 and mf[j] >= MATCH_Z * sg):
