@@ -62,17 +62,26 @@ def test_quiet_bounces_are_used_for_e(case):
 _EIGHT_BIT = {"8-bit 8 kHz", "8-bit 22.05 kHz, clipped"}
 
 
-@pytest.mark.parametrize("seed", [21, 22])
+@pytest.mark.parametrize("seed", [21, 22, 23])
 @pytest.mark.parametrize("case", [c for c in C.CASES if c[0] not in _EIGHT_BIT], ids=lambda c: c[0])
 def test_faint_last_bounces_down_to_5_db(case, seed):
-    """The last bounces swept from 20 dB down to 5 dB: every impact of 11 dB or more is found and
-    placed within 1 ms (after the codec's delay), every one reported within 1.5 ms, and e is right."""
+    """The last bounces swept from 20 dB down to 5 dB: every impact of 9 dB or more is found (most
+    down to 5-6 dB, where the bounce after the last loud ones is looked for where it is due), every
+    one reported is placed within 1 ms (after the codec's delay), none is reported that is not
+    one, and e is right."""
     a, err, found, snr = _fading(case, seed=seed, snr_db=(20.0, 5.0))
     assert np.sum(a.impacts.times < a.info.duration_s - 0.1) == found.sum(), (case[0], a.impacts.times)
-    assert found[snr >= 11].all(), (case[0], snr[~found])
-    assert np.all(np.abs(err[snr >= 11]) <= 1e-3), (case[0], np.round(err * 1000, 2))
-    assert np.all(np.abs(err[found]) <= 1.5e-3), (case[0], np.round(err * 1000, 2))
-    assert a.restitution.estimate == pytest.approx(0.8, abs=0.01)
+    assert found[snr >= 9].all(), (case[0], snr[~found])
+    assert np.all(np.abs(err[found]) <= 1e-3), (case[0], np.round(err * 1000, 2))
+    assert a.restitution.estimate == pytest.approx(0.8, abs=0.002)
+
+
+def test_due_bounces_are_found_down_to_5_db():
+    """Over the formats and seeds of the sweep above, the impacts of 5 to 8 dB: at least 60 % are
+    found (none was when the search did not know when a bounce is due), and 95 % of 6 dB and up."""
+    hits = [_fading(c, seed=s, snr_db=(20.0, 5.0))[2:] for c in C.CASES if c[0] not in _EIGHT_BIT for s in (21, 22)]
+    found, snr = (np.concatenate(h) for h in zip(*hits, strict=True))
+    assert found[snr < 9].mean() >= 0.6 and found[snr >= 6].mean() >= 0.95, (found[snr < 9].mean(), found[snr >= 6].mean())
 
 
 @pytest.mark.parametrize("case", C.CASES, ids=[c[0] for c in C.CASES])

@@ -383,8 +383,8 @@ def _pick(d: np.ndarray, rel: np.ndarray, hop: int, sr: int, var_floor: float, c
     j = np.argmin(aic, axis=1)
     ok &= np.isfinite(aic[rows, j])
     a, b, c = (aic[rows, np.clip(j + s, 0, n - 2)] for s in (-1, 0, 1))
-    den = np.where(np.isfinite(a) & np.isfinite(c) & (j > 0), a - 2 * b + c, 0.0)
     with np.errstate(invalid="ignore", divide="ignore"):
+        den = np.where(np.isfinite(a) & np.isfinite(c) & (j > 0), a - 2 * b + c, 0.0)
         k = kk[j] + np.where(den > 0, np.clip(0.5 * (a - c) / np.where(den > 0, den, 1.0), -0.5, 0.5), 0.0)
     ki = k.astype(int)
     nn = ki - max(1, int(round(0.0002 * sr)))  # the noise before the onset
