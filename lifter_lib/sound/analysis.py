@@ -17,6 +17,7 @@ import numpy as np
 
 from ..ball.flight import Ball
 from ..errors import LifterError, require
+from . import loading
 from .detection import (
     DetectorSettings,
     Envelope,
@@ -179,7 +180,7 @@ def _scan(src: AudioSource, settings: DetectorSettings) -> _Scan:
     b = EnvelopeBuilder(sr, src.n_channels, settings, int(src.frames * 1.01) + BLOCK if src.frames else None)
     keep_n = int(KEEP_S * sr)
     kept, n = [], 0
-    for blk in src.blocks():
+    for blk in src.blocks(max(b.hop, loading.BLOCK // b.hop * b.hop)):  # whole frames: no rest to join
         check_finite(blk, n, src.name)
         b.add(blk)
         n += blk.shape[0]

@@ -340,7 +340,8 @@ def _accept(cand, guard, e, ext, at_peak: bool, hold, blocked, accepted) -> None
     starts, stops = starts[keep], stops[keep]
     if starts.size == 0:
         return
-    strength = np.maximum.reduceat(np.append(e, 0.0), np.column_stack([starts, stops]).ravel())[::2]
+    strength = np.maximum.reduceat(e, np.minimum(np.column_stack([starts, stops]).ravel(), e.size - 1))[::2]
+    strength[stops == e.size] = np.maximum(strength[stops == e.size], e[-1])  # (no copy of e to pad it)
     frames = starts
     if at_peak:
         frames = np.array([s + int(np.argmax(e[s:z])) for s, z in zip(starts, stops, strict=True)])
@@ -475,15 +476,15 @@ class OnsetRefiner:
                 self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak)
 
     def due(self):
-        """Sample range ``(a, z)`` after the last impact of a run of shrinking intervals in which its
-        next bounces are due (None if there is none), and that run's last three times."""
+        """For every run of shrinking intervals whose next bounce was not found: the sample range
+        ``(a, z)`` after its last impact in which its next bounces are due, and its last three times."""
         t = np.array([r[0] for r in self.rows])
         for i in range(2, t.size) if self.template is not None else ():
             r = (t[i] - t[i - 1]) / (t[i - 1] - t[i - 2])
             p = t[i] + r * (t[i] - t[i - 1]) * (1 + PREDICT_WINDOW) + 0.002
             if 0.3 <= r <= 0.98 and (i + 1 == t.size or t[i + 1] > p):
                 end = t[i] + min(3.0, (t[i] - t[i - 1]) * r / (1 - r) * 1.2 + 0.05)
-                z = int(min(end, t[i + 1] if i + 1 < t.size else end) * self.sr)
+                z = int(min(end, t[i + 1] - self.settings.hold_off_s if i + 1 < t.size else end) * self.sr)
                 yield (int(t[i] * self.sr), z), t[i - 2: i + 1]
 
     def extend(self, x: np.ndarray, a: int, run) -> None:
