@@ -197,7 +197,6 @@ class EnvelopeBuilder:
             y, self.zi = y[:, None], zi[:, None]
         else:
             y, self.zi = sps.lfilter(*self.ba, block, axis=0, zi=self.zi)
-        np.square(y, out=y)
         y2 = np.concatenate([self.rest, y]) if self.rest.size else y
         m = y2.shape[0] // self.hop
         if m:
@@ -205,7 +204,8 @@ class EnvelopeBuilder:
                 grown = np.empty((max(2 * self.buf.shape[0], self.m + m), self.n_channels))
                 grown[: self.m] = self.buf[: self.m]
                 self.buf = grown
-            self.buf[self.m: self.m + m] = y2[: m * self.hop].reshape(m, self.hop, self.n_channels).mean(axis=1)
+            f = y2[: m * self.hop].reshape(m, self.hop, self.n_channels)
+            self.buf[self.m: self.m + m] = np.einsum("ijk,ijk->ik", f, f) / self.hop  # mean square, one pass
             self.m += m
         self.rest = y2[m * self.hop:]
         self.n += block.shape[0]
@@ -373,7 +373,8 @@ def _pick(d: np.ndarray, rel: np.ndarray, hop: int, sr: int, var_floor: float, c
     k0 = np.maximum(2, rel - int(round(0.002 * sr)))
     ok = (rel - hop < n) & (end >= 8) & (k0 < end - 2)
     c1, c2 = np.cumsum(d, axis=1), np.cumsum(d * d, axis=1)
-    kk, a1, a2 = K[1:], c1[:, :-1], c2[:, :-1]
+    lo = int(max(1, k0.min()))  # no k below this is tried in any row
+    kk, a1, a2 = K[lo:], c1[:, lo - 1:-1], c2[:, lo - 1:-1]
     n2 = np.maximum(end[:, None] - kk, 1)
     valid = (kk >= k0[:, None]) & (kk <= end[:, None] - 3)
     v1 = a2 / kk - (a1 / kk) ** 2
@@ -383,7 +384,7 @@ def _pick(d: np.ndarray, rel: np.ndarray, hop: int, sr: int, var_floor: float, c
     aic[~valid | (v2 <= v1)] = np.inf
     j = np.argmin(aic, axis=1)
     ok &= np.isfinite(aic[rows, j])
-    a, b, c = (aic[rows, np.clip(j + s, 0, n - 2)] for s in (-1, 0, 1))
+    a, b, c = (aic[rows, np.clip(j + s, 0, kk.size - 1)] for s in (-1, 0, 1))
     with np.errstate(invalid="ignore", divide="ignore"):
         den = np.where(np.isfinite(a) & np.isfinite(c) & (j > 0), a - 2 * b + c, 0.0)
         k = kk[j] + np.where(den > 0, np.clip(0.5 * (a - c) / np.where(den > 0, den, 1.0), -0.5, 0.5), 0.0)
