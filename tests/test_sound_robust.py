@@ -272,3 +272,28 @@ def test_weak_last_bounce_in_a_clipped_recording(seed):
     imp = A.detect_impacts(A.load_recording(x, SR))
     for ti in imp.times:
         assert np.min(np.abs(t - ti)) <= 1e-3, (ti, np.min(np.abs(t - ti)))
+
+
+def test_a_due_bounce_is_placed_within_a_ms_after_clipped_loud_ones(monkeypatch):
+    """AAC, loud bounces clipped on one side (DC offset): a faint bounce looked for where it is due
+    may match their shape badly (seeds 29 and 53 did, by 1.4-2.2 ms); it is reported only where the
+    onset picker agrees within 1 ms, and then it is placed within 1 ms of the truth."""
+    from lifter_lib.sound import calibration as C
+    from lifter_lib.sound import detection
+
+    due_found = []
+    for seed in (14, 29, 35, 47, 53):
+        rng = np.random.default_rng(1000 + seed)
+        e, h = rng.uniform(0.5, 0.9), rng.uniform(0.1, 0.6)
+        t, v = S.drop_impacts(h, e, release_time=0.2, min_interval=0.03)
+        v = v * np.exp(-rng.uniform(0.2, 0.8) * np.arange(t.size))
+        sound = S.PlateSound(noise_rms=10 ** rng.uniform(-3.3, -2.3), echo_gain=rng.uniform(0, 0.6),
+                             echo_delay_s=rng.uniform(0.01, 0.02), clip=0.05, hum_amplitude=rng.uniform(0, 0.02))
+        raw = C.encode(S.render(t, v, SR, duration=t[-1] + 0.5, seed=seed, sound=sound), SR, "aac")[0]
+        every = A.analyze(raw, name="clipped.m4a").impacts.times
+        with monkeypatch.context() as m:
+            m.setattr(detection.OnsetRefiner, "due", lambda self: iter(()))
+            heard = A.analyze(raw, name="clipped.m4a").impacts.times  # not looking where bounces are due
+        delay = np.median([ti - t[np.argmin(np.abs(t - ti))] for ti in heard[heard > 0.1]])
+        due_found += [np.min(np.abs(t + delay - ti)) for ti in every[~np.isin(every, heard)]]
+    assert len(due_found) >= 3 and max(due_found) <= 1e-3, due_found
