@@ -7,7 +7,8 @@ difference for a loud burst (to a fraction of a sample), on the band-passed sign
 its SNR gives a confidence, and onsets below ``min_confidence`` are only :attr:`Impacts.weak_times`.
 After the last impact of a run whose intervals shrink like a bounce's, the next is looked for where
 it is due, t_k + r (t_k - t_(k-1)): the best match of the run's last loud impact (its band-passed
-first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands :data:`MATCH_Z` spreads out.
+first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands :data:`MATCH_Z` spreads out
+(its SNR: the match's) and the picker places an onset within 1 ms of it.
 """
 
 from __future__ import annotations
@@ -517,7 +518,7 @@ class OnsetRefiner:
             if _confidence(snr) < self.settings.min_confidence or not ok[0] or abs(a + w0 + k[0] - onset * sr) > 1e-3 * sr:
                 return
             self.rows.append((onset, peak * mf[j] / float(tm @ tm), _confidence(snr), snr))
-            self.weak = [w for w in self.weak if abs(w - onset) > PREDICT_WINDOW * T + 0.002]
+            self.weak = [u for u in self.weak if abs(u - onset) > PREDICT_WINDOW * T + 0.002]
             t0, t1 = t1, onset
 
     def impacts(self) -> Impacts:
