@@ -179,8 +179,12 @@ def calibration_table() -> dict:
     cal = A.calibrate()
     default = A.DetectorSettings().min_confidence
     placed = np.isfinite(cal.confidence)
+    audible = cal.snr_db >= 5
+    eight = np.char.startswith(cal.case.astype(str), "8-bit")
     print(f"calibration: {placed.sum()} of {cal.confidence.size} true impacts placed in {len(C.CASES)} cases "
-          f"(SNR {cal.snr_db.max():.0f} dB down to {cal.snr_db.min():.0f} dB; impacts below about 10 dB are not found)")
+          f"(SNR {cal.snr_db.max():.0f} dB down to {cal.snr_db.min():.0f} dB); of those of 5 dB or more, "
+          f"{(placed & audible & ~eight).sum()} of {(audible & ~eight).sum()} placed ({(placed & audible & eight).sum()} "
+          f"of {(audible & eight).sum()} in the 8-bit files)")
     print(f"  {'confidence':>12s} {'impacts':>7s} {'within 0.5 ms':>13s} {'median err [ms]':>15s} {'largest [ms]':>12s}")
     bands = []
     for lo in np.arange(0.0, 1.0, 0.1):
