@@ -12,9 +12,9 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from test_checks_ch07_08 import period1_hits, settle_bounces  # the reference answers, written once
 
 from lifter_lib import robustness
-from lifter_lib.ball import G
 from lifter_lib.course import checks
 from lifter_lib.course.checks import _ch01, _ch07, _ch08
 from lifter_lib.course.checks._ch01 import ex1_plate_height
@@ -80,13 +80,6 @@ def test_longer_rods_tend_to_the_crank_diameter():
 
 
 # ----- Chapter 7: period-1 hits ---------------------------------------------------------------------
-def period1_hits(omega, e, lk):
-    K = (1 - e) / (1 + e) * G * np.pi
-    th = np.linspace(lk.theta_bottom, lk.theta_top, 20001)
-    f = lk.dheight(th) * omega**2 - K
-    i = np.nonzero(np.sign(f[:-1]) != np.sign(f[1:]))[0]
-    return th[i] - f[i] * (th[i + 1] - th[i]) / (f[i + 1] - f[i])
-
 
 def test_period1_check_accepts_a_sampled_root_finder():
     assert checks.check("7.1", period1_hits)
@@ -128,15 +121,6 @@ def test_unstable_gain_scale_is_where_the_spectral_radius_crosses_one():
 
 
 # ----- Chapter 8: settling, tolerated e error, voltage limit ------------------------------------------
-def settle_bounces(apex, Hr, tol):
-    apex = np.asarray(apex, dtype=float)
-    outside = np.nonzero(np.abs(apex - Hr) > tol)[0]
-    if outside.size == 0:
-        return 0
-    if outside[-1] >= apex.size - 3:
-        return np.nan
-    return int(outside[-1] + 1)
-
 
 def test_settle_check_accepts_and_names_each_slip():
     assert checks.check("8.1", settle_bounces)

@@ -29,7 +29,7 @@ GIVE_AWAY = {
     "6.6": {"next_targets", "step", "feedforward_speed"},
     "7.1": {"crank_period1"},
     "7.3": {"bounce_map"},
-    "7.5": {"analyse_loop", "controller1_eigenvalues"},
+    "7.5": {"analyse_loop"},
 }
 
 

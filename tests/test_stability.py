@@ -10,7 +10,6 @@ from lifter_lib import LifterError, Linkage
 from lifter_lib import stability as st
 from lifter_lib.control.controller1 import Controller1Params
 from lifter_lib.sim import preset, simulate
-from lifter_lib.stability.bounce_map import controller1_eigenvalues, decoupled_eigenvalues
 from lifter_lib.stability.fits import _fit_linear_map, _states_from_hits
 from lifter_lib.stability.open_loop import crank_period1, schaal_atkeson_bounds
 
@@ -121,8 +120,8 @@ def test_fixed_point_reaches_Hr_with_both_integrators():
 
 
 def test_section5_gains_diverge_as_plate_corrections_and_converge_as_crank_corrections():
-    crank = controller1_eigenvalues(30, 3, 10, 5, gain_units="crank")
-    plate = controller1_eigenvalues(30, 3, 10, 5, gain_units="plate")
+    crank, plate = (st.analyse_loop(st.LoopSetup(c1=Controller1Params(gain_units=u))).eigenvalues
+                    for u in ("crank", "plate"))
     assert np.max(np.abs(crank)) < 1 < np.max(np.abs(plate))
     lg = st.loop_gains(st.LoopSetup(c1=Controller1Params(gain_units="plate")))
     assert 30 * lg.time == pytest.approx(10, rel=0.05)  # docs/paper-notes.md: about 10
@@ -134,7 +133,8 @@ def test_section5_gains_diverge_as_plate_corrections_and_converge_as_crank_corre
 def test_decoupled_approximation_is_close_to_the_full_map(units):
     s = st.LoopSetup(c1=Controller1Params(gain_units=units))
     full = np.abs(st.analyse_loop(s).eigenvalues)[:3]
-    approx = np.abs(decoupled_eigenvalues(s))[:3]
+    t, h = st.loop_polynomials(s)
+    approx = np.sort(np.abs(np.r_[np.roots(t), np.roots(h)]))[::-1][:3]
     assert np.allclose(full, approx, rtol=0.1)
 
 

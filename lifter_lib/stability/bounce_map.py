@@ -327,11 +327,6 @@ def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 
     return LoopAnalysis(x[keep], J, _by_magnitude(np.linalg.eigvals(J)), tuple(STATE_NAMES[i] for i in keep), float(Ball(g=setup.c1.g).apex(Y, vba)), Y)
 
 
-def controller1_eigenvalues(Kp: float, Ki: float, Kpy: float, Kiy: float, *, gain_units: str = "crank",
-                            Hr: float = 0.25, e_nominal: float = 0.65, e_real: float = 0.63) -> np.ndarray:
-    """Eigenvalues of the bounce map (Eqs. 10-21) for the gains of Eqs. 20-21, by decreasing magnitude."""
-    c1 = Controller1Params(e=e_nominal, Kp=Kp, Ki=Ki, Kpy=Kpy, Kiy=Kiy, gain_units=gain_units)
-    return analyse_loop(LoopSetup(Hr=Hr, e_real=e_real, c1=c1)).eigenvalues
 
 
 # ----- the decoupled approximation ---------------------------------------------------------------
@@ -397,21 +392,6 @@ def loop_polynomials(setup: LoopSetup) -> tuple[np.ndarray, np.ndarray]:
     return time, height
 
 
-def decoupled_eigenvalues(setup: LoopSetup) -> np.ndarray:
-    """Roots of both :func:`loop_polynomials` (Eqs. 20-21), by decreasing magnitude.
-
-    Parameters
-    ----------
-    setup : LoopSetup
-        Hr, the real e and Controller 1's parameters.
-
-    Returns
-    -------
-    ndarray
-        Five eigenvalues (three of the time loop, two of the height loop).
-    """
-    t, h = loop_polynomials(setup)
-    return _by_magnitude(np.concatenate([np.roots(t), np.roots(h)]))
 
 
 def _by_magnitude(lam):

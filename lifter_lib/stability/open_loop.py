@@ -105,12 +105,6 @@ def holmes_window(e: float) -> tuple[float, float]:
     return lo, hi
 
 
-def sinusoid_window_speed(e: float, amplitude: float, g: float = G) -> tuple[float, float]:
-    """Holmes's window as plate frequencies [rad/s] for a sinusoid of ``amplitude`` [m]."""
-    amplitude = require_positive("amplitude", amplitude)
-    g = require_positive("gravity g", g)
-    lo, hi = holmes_window(e)
-    return math.sqrt(lo * g / amplitude), math.sqrt(hi * g / amplitude)
 
 
 # ----- open control: the slider-crank at constant crank speed -----------------------------------
