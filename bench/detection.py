@@ -203,7 +203,8 @@ def calibration_table() -> dict:
     kept = placed & (cal.confidence >= cal.threshold)
     share = float(np.mean(cal.error_s[kept] <= C.TOLERANCE_S))
     print(f"  threshold: {cal.threshold:g} (the lowest confidence above which >= 95 % lie within 0.5 ms: "
-          f"{100 * share:.1f} % of {kept.sum()}); the detector's default is {default:g} (not below 0.25: a file's start-up would pass for a bounce)")
+          f"{100 * share:.1f} % of {kept.sum()}, a detection with no true impact near it counted as a miss: "
+          f"{(placed & np.isinf(cal.error_s) & np.isnan(cal.snr_db)).sum()} of them); the detector's default is {default:g}")
     return {"threshold": cal.threshold, "default": default, "share_kept_within_0_5_ms": share,
             "bands": bands}
 

@@ -16,14 +16,17 @@ def cal():
     return C.calibrate()
 
 
-def test_the_default_threshold_keeps_impacts_timed_well(cal):
-    assert cal.threshold <= detection.MIN_CONFIDENCE == A.DetectorSettings().min_confidence
+def test_the_default_threshold_is_the_calibrated_one(cal):
+    """The default comes from the calibration (within one step of its grid: they cannot drift
+    apart), and at it at least 95 % of the detections, false ones counted as misses, are timed well."""
+    assert A.DetectorSettings().min_confidence == detection.MIN_CONFIDENCE
+    assert abs(cal.threshold - detection.MIN_CONFIDENCE) <= C.GRID[1] - C.GRID[0] + 1e-12
     for thr in (cal.threshold, detection.MIN_CONFIDENCE):
         kept = cal.confidence >= thr
         assert np.mean(cal.error_s[kept] <= cal.tolerance_s) >= C.SHARE
     # every codec, rate and depth is in it, and it spans loud to barely audible impacts
     assert {"aac", "mp3", "opus", "vorbis", "mp2", "ac3", "PCM_U8", "PCM_32"} <= {c[2] for c in C.CASES}
-    assert cal.snr_db.max() >= 40 and cal.snr_db.min() <= 3
+    assert np.nanmax(cal.snr_db) >= 40 and np.nanmin(cal.snr_db) <= 3
 
 
 def test_choose_threshold_is_the_lowest_that_keeps_95_percent_within_half_a_ms():
@@ -32,6 +35,14 @@ def test_choose_threshold_is_the_lowest_that_keeps_95_percent_within_half_a_ms()
     assert C.choose_threshold(conf, err) == 0.25  # keeps 0.3 and up
     assert C.choose_threshold(conf, np.full(conf.size, 1e-4)) == 0.0
     assert C.choose_threshold(conf, np.full(conf.size, 1e-2)) == 1.0
+    # a detection that is no impact (error inf) counts against its confidence: 10 false ones at 0.1
+    assert C.choose_threshold(np.r_[conf, [0.1] * 10], np.r_[np.full(conf.size, 1e-4), [np.inf] * 10]) == 0.15
+
+
+def test_a_detection_that_is_no_impact_is_scored_as_a_miss():
+    imp = A.detect_impacts(A.load_recording(C.fading_bounce(48_000, n=6)[0], 48_000))
+    err, conf, extra = C._errors(imp, imp.times[1:] + 0.1, np.full(len(imp) - 1, 30.0), False)
+    assert np.isinf(err).all() and np.isnan(conf).all() and extra.size == len(imp)
 
 
 def _fading(case, seed=11, snr_db=(40.0, 3.0)):
@@ -39,7 +50,7 @@ def _fading(case, seed=11, snr_db=(40.0, 3.0)):
     x, times, snr = C.fading_bounce(sr, snr_db=snr_db, seed=seed, clip=clip, hum=hum)
     raw, suffix = C.encode(x, sr, how)
     a = A.analyze(raw, name=f"fading.{suffix}")
-    err, _ = C._errors(a.impacts, times, snr, how in C.ENCODERS)
+    err, _, _ = C._errors(a.impacts, times, snr, how in C.ENCODERS)
     found = np.isfinite(err)
     delay = np.median(err[found & (snr >= 20)]) if how in C.ENCODERS else 0.0
     return a, err - delay, found, snr
@@ -58,8 +69,10 @@ def test_quiet_bounces_are_used_for_e(case):
 
 
 #: 8-bit files: their rounding (1/256 of full scale, 0.0023 rms) is louder than the added noise,
-#: so an impact "10 dB over the noise" is 6 dB over what the file holds
-_EIGHT_BIT = {"8-bit 8 kHz", "8-bit 22.05 kHz, clipped"}
+#: so an impact "10 dB over the noise" is 6 dB over what the file holds; and lossy codecs at a
+#: voice rate (8-16 kHz), which keep too little of the plate's ring (to 4-8 kHz) to find a bounce
+#: at 5 dB
+_EIGHT_BIT = {"8-bit 8 kHz", "8-bit 22.05 kHz, clipped", "aac 16 kHz (m4a)", "opus 16 kHz (ogg)", "mp3 8 kHz"}
 
 
 @pytest.mark.parametrize("seed", [21, 22, 23])
@@ -70,7 +83,7 @@ def test_faint_last_bounces_down_to_5_db(case, seed):
     one reported is placed within 1 ms (after the codec's delay), none is reported that is not
     one, and e is right."""
     a, err, found, snr = _fading(case, seed=seed, snr_db=(20.0, 5.0))
-    assert np.sum(a.impacts.times < a.info.duration_s - 0.1) == found.sum(), (case[0], a.impacts.times)
+    assert len(a.impacts) == found.sum(), (case[0], a.impacts.times)
     assert found[snr >= 9].all(), (case[0], snr[~found])
     assert np.all(np.abs(err[found]) <= 1e-3), (case[0], np.round(err * 1000, 2))
     assert a.restitution.estimate == pytest.approx(0.8, abs=0.002)
@@ -87,12 +100,12 @@ def test_due_bounces_are_found_down_to_5_db():
 @pytest.mark.parametrize("case", C.CASES, ids=[c[0] for c in C.CASES])
 def test_every_kept_impact_is_placed_within_a_ms(case):
     """... after the codec's constant delay (the median error of the loud impacts): within 1 ms
-    from 10 dB up, within 1.5 ms below (8-bit files included); every impact reported during the
-    bounce is one of these (AAC's end, 20 ms before the file's, is still taken for an impact)."""
+    from 10 dB up, within 1.5 ms below (8-bit files included); every impact reported is one of
+    these, up to the file's end."""
     a, err, found, snr = _fading(case)
     assert np.all(np.abs(err[found & (snr >= 10)]) <= 1e-3), (case[0], np.round(err * 1000, 2))
     assert np.all(np.abs(err[found]) <= 1.5e-3), (case[0], np.round(err * 1000, 2))
-    assert np.sum(a.impacts.times < a.info.duration_s - 0.1) == found.sum(), (case[0], a.impacts.times)
+    assert len(a.impacts) == found.sum(), (case[0], a.impacts.times)
 
 
 def test_fewer_than_five_timed_says_how_many_were_heard_and_what_to_do():

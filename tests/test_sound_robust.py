@@ -53,6 +53,24 @@ def test_start_transient_is_not_an_impact(case):
     _drop_height_ok(a)
 
 
+@pytest.mark.parametrize("sr", [16_000, 22_050, 44_100, 48_000])
+def test_an_aac_file_starts_and_ends_without_a_burst(sr):
+    """An AAC stream starts with the encoder's priming samples (1024, near silence) and ends in its
+    padding: where the sound (a DC offset, hum, noise) steps out of them and back in, the codec
+    smears the step over its window. Neither is an impact: every one reported is a true one (after
+    the codec's delay, within 5 ms: a loud impact's pre-echo may shift it by 3 ms), with the
+    confidence threshold off."""
+    from lifter_lib.sound import calibration as C
+
+    t, v = S.drop_impacts(0.3, 0.65, release_time=0.05)
+    t, v = t[:7], v[:7]  # intervals of 30 ms and more
+    for dc in (0.0, 0.02, 0.04):
+        x = S.render(t, v, sr, duration=float(t[-1]) + 0.3, seed=int(dc * 100), sound=S.PlateSound(dc_offset=dc, clip=None))
+        a = A.analyze(C.encode(x, sr, "aac")[0], name="phone.m4a", settings=A.DetectorSettings(min_confidence=0.0))
+        err = a.impacts.times - 1024 / sr - t[np.argmin(np.abs(t[:, None] + 1024 / sr - a.impacts.times), axis=0)]
+        assert len(a.impacts) == t.size and np.abs(err).max() < 5e-3, (dc, np.round(a.impacts.times, 4))
+
+
 @pytest.mark.parametrize("lead_ms", [15, 30, 60])
 def test_an_impact_soon_after_the_start_is_found(lead_ms):
     x, t = drop(SR, lead=0.0)

@@ -29,6 +29,7 @@ from .detection import (
     candidate_frames,
     envelope_from_energy,
     refine_windows,
+    sound_span,
 )
 from .loading import (
     BLOCK,
@@ -192,9 +193,11 @@ def _scan(src: AudioSource, settings: DetectorSettings) -> _Scan:
     data = np.concatenate(kept) if kept else None
     energy = b.energy()
     envs = [envelope_from_energy(energy[:, c], sr, src.subtype, settings) for c in range(src.n_channels)]
-    frames = [candidate_frames(envs[c], sr, settings, int(b.quiet_lead[c])) for c in range(src.n_channels)]
+    spans = [sound_span(envs[c], sr, settings, int(b.quiet_lead[c]), src.lossy) for c in range(src.n_channels)]
+    frames = [candidate_frames(envs[c], sr, settings, spans[c], src.lossy) for c in range(src.n_channels)]
     wins = [refine_windows(f, b.hop, sr, settings, n) for f in frames]
-    refiners = [OnsetRefiner(sr, src.subtype, settings, int(b.quiet_lead[c])) for c in range(src.n_channels)]
+    refiners = [OnsetRefiner(sr, src.subtype, settings, int(b.quiet_lead[c]), stop=spans[c][1] * b.hop / sr)
+                for c in range(src.n_channels)]
     _refine(src, frames, wins, refiners, data)
     return _Scan([r.impacts() for r in refiners], envs, data, n, (b.hi - b.lo) <= 1e-6, b.hi)
 
@@ -322,7 +325,7 @@ def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings, ball: 
 def _scan_recording(rec: Recording, settings: DetectorSettings) -> _Scan:
     """:func:`_scan` of a loaded recording."""
     src = open_audio(rec.samples, rec.sample_rate, rec.name)
-    src.subtype = rec.subtype
+    src.subtype, src.codec = rec.subtype, rec.codec
     return _scan(src, settings)
 
 

@@ -5,8 +5,10 @@ SNR of 40 dB down to 3 dB, as a phone on a kitchen table hears them), written th
 file arrives: 8 to 96 kHz, 8- to 32-bit, clipped, with hum, or through a lossy codec (encoded here
 with PyAV's FFmpeg). The detector runs with no confidence threshold; each impact it places is
 matched to the truth, after a lossy codec's constant delay (the median error of its loudest
-impacts). :func:`choose_threshold` then picks the lowest confidence above which at least
-:data:`SHARE` of the impacts lie within :data:`TOLERANCE_S`; the detector's default is not below it.
+impacts), and a detection with no true impact near it (a start-up pop, a codec's artefact) is an
+impact placed infinitely far off. :func:`choose_threshold` then picks the lowest confidence above
+which at least :data:`SHARE` of the detections lie within :data:`TOLERANCE_S`: the detector's
+default, :data:`~lifter_lib.sound.detection.MIN_CONFIDENCE`.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from .synth import PlateSound, render
 TOLERANCE_S = 0.5e-3   #: an impact is "timed well" within this of the truth [s]
 SHARE = 0.95           #: ... and the threshold keeps impacts of which at least this share are
 NOISE_RMS = 0.002      #: noise of every case [full scale 1]
+REPEATS = 3            #: recordings of each case (different noise and impact phases)
 GRID = tuple(np.round(np.arange(0.0, 1.0001, 0.05), 2))  #: the thresholds :func:`choose_threshold` tries
 
 #: (label, sample rate [Hz], how it is written, clip level or None, hum amplitude): the cases.
@@ -38,6 +41,9 @@ CASES = (
     ("vorbis (ogg)", 44_100, "vorbis", None, 0.0),
     ("mp2", 32_000, "mp2", None, 0.0),
     ("ac3", 48_000, "ac3", None, 0.0),
+    ("aac 16 kHz (m4a)", 16_000, "aac", None, 0.0),   # a voice-memo app's rate
+    ("opus 16 kHz (ogg)", 16_000, "opus", None, 0.0),  # a messenger's voice note
+    ("mp3 8 kHz", 8_000, "mp3", None, 0.01),          # a phone call's rate
 )
 
 #: codec -> (container, PyAV encoder, sample format, file suffix)
@@ -90,7 +96,8 @@ def encode(x: np.ndarray, sample_rate: int, how: str) -> tuple[bytes, str]:
 
 @dataclass(frozen=True)
 class Calibration:
-    """Every impact of the calibration: its case, true SNR, confidence and timing error."""
+    """Every true impact and every detection with none near it (SNR NaN, error inf) of the
+    calibration: its case, true SNR, confidence (NaN: not placed) and timing error."""
 
     case: np.ndarray
     snr_db: np.ndarray
@@ -103,8 +110,8 @@ class Calibration:
 
 def choose_threshold(confidence, error_s, tolerance_s: float = TOLERANCE_S, share: float = SHARE,
                      grid=GRID) -> float:
-    """The lowest confidence on ``grid`` above which at least ``share`` of the placed impacts lie
-    within ``tolerance_s`` (1.0 if none does)."""
+    """The lowest confidence on ``grid`` above which at least ``share`` of the detections (NaN: an
+    impact not placed, left out) lie within ``tolerance_s`` (1.0 if none does)."""
     c, err = np.asarray(confidence, float), np.asarray(error_s, float)
     placed = np.isfinite(c)
     c, err = c[placed], err[placed]
@@ -117,19 +124,25 @@ def choose_threshold(confidence, error_s, tolerance_s: float = TOLERANCE_S, shar
 
 def _errors(imp, times, snr, lossy: bool):
     """Timing error [s] (inf: not placed) and confidence (NaN) of each true impact: the nearest
-    detection within 1.5 ms after the constant delay (a lossy codec's: the loud impacts' median)."""
-    near = np.array([imp.times[np.argmin(np.abs(imp.times - t))] - t if len(imp) else np.inf for t in times])
-    loud = (snr >= 20) & (np.abs(near) < 0.04)
-    delay = float(np.median(near[loud])) if lossy and loud.any() else 0.0
-    err, conf = np.full(times.size, np.inf), np.full(times.size, np.nan)
+    detection within 1.5 ms after the constant delay (a lossy codec's: the loud impacts' median);
+    and the confidences of the detections that are no true impact's."""
+    delay = 0.0
+    if lossy and len(imp):  # the shift of the first detections that lines most of them up with the truth
+        shifts = (imp.times[:3, None] - times[None, :3]).ravel()
+        hits = [np.sum(np.min(np.abs(imp.times[:, None] - times - d), axis=1) <= 1.5e-3) for d in shifts]
+        d = shifts[int(np.argmax(hits))]
+        near = np.array([imp.times[np.argmin(np.abs(imp.times - d - t))] - t for t in times])
+        loud = (snr >= 20) & (np.abs(near - d) <= 1.5e-3)
+        delay = float(np.median(near[loud])) if loud.any() else d
+    err, conf, used = np.full(times.size, np.inf), np.full(times.size, np.nan), np.zeros(len(imp), bool)
     for i, t in enumerate(times):
         j = int(np.argmin(np.abs(imp.times - delay - t))) if len(imp) else -1
         if j >= 0 and abs(imp.times[j] - delay - t) <= 1.5e-3:
-            err[i], conf[i] = imp.times[j] - t, imp.confidence[j]
-    return err, conf
+            err[i], conf[i], used[j] = imp.times[j] - t, imp.confidence[j], True
+    return err, conf, imp.confidence[~used]
 
 
-def calibrate(cases=CASES, seed: int = 0) -> Calibration:
+def calibrate(cases=CASES, seed: int = 0, repeats: int = REPEATS) -> Calibration:
     """Run the detector, with no confidence threshold, on every case; see the module docstring.
 
     Parameters
@@ -138,24 +151,29 @@ def calibrate(cases=CASES, seed: int = 0) -> Calibration:
         As :data:`CASES`.
     seed : int
         Of the first case (the others count up from it).
+    repeats : int
+        How many recordings of each case (seeds ``len(cases)`` apart).
 
     Returns
     -------
     Calibration
-        Per true impact: ``case``, ``snr_db``, ``confidence`` (NaN: not placed), ``error_s``; and
-        ``delay_s`` by case, the chosen ``threshold`` and ``tolerance_s`` ("timed well").
+        Per true impact, then per detection that is none (``snr_db`` NaN, ``error_s`` inf):
+        ``case``, ``snr_db``, ``confidence`` (NaN: not placed), ``error_s``; and ``delay_s`` by
+        case, the chosen ``threshold`` and ``tolerance_s`` ("timed well").
     """
     from . import analysis, detection
 
     settings = detection.DetectorSettings(min_confidence=0.0)
     rows, delays = [], {}
-    for k, (label, sr, how, clip, hum) in enumerate(cases):
+    for k, (label, sr, how, clip, hum) in enumerate(list(cases) * repeats):
         x, times, snr = fading_bounce(sr, seed=seed + k, clip=clip, hum=hum)
         raw, suffix = encode(x, sr, how)
         imp = analysis.analyze(raw, name=f"calibration.{suffix}", settings=settings).impacts
-        err, conf = _errors(imp, times, snr, how in ENCODERS)
-        delays[label] = float(np.median(err[(snr >= 20) & np.isfinite(err)])) if how in ENCODERS else 0.0
-        rows.append((np.full(times.size, label), snr, conf, np.abs(err - delays[label])))
+        err, conf, extra = _errors(imp, times, snr, how in ENCODERS)
+        delay = float(np.median(err[(snr >= 20) & np.isfinite(err)])) if how in ENCODERS else 0.0
+        delays.setdefault(label, delay)
+        rows.append((np.full(times.size + extra.size, label), np.r_[snr, np.full(extra.size, np.nan)],
+                     np.r_[conf, extra], np.r_[np.abs(err - delay), np.full(extra.size, np.inf)]))
     case, snr, conf, err = (np.concatenate(c) for c in zip(*rows, strict=True))
     return Calibration(case, snr, conf, err, delays, choose_threshold(conf, err))
 

@@ -21,10 +21,10 @@ import numpy as np
 from ..errors import require, require_finite, require_positive
 from .loading import QUANTUM, Recording
 
-#: the default confidence threshold: the calibrated one (``calibrate().threshold``, 0 today: every
-#: impact placed is timed well enough) but not below 0.25, where a file's own start-up (a codec's
-#: priming, a recorder starting) would pass for a bounce
-MIN_CONFIDENCE = 0.25
+#: the default confidence threshold: from the calibration, see bench/detection.py
+#: (``calibrate().threshold``; 0: of every detection, false ones counted as misses, at least 95 %
+#: lie within 0.5 ms of a true impact)
+MIN_CONFIDENCE = 0.0
 #: a faint burst's 4 ms of energy stands this many spreads of the noise's above it per dB of
 #: ``threshold_db`` (8 at 12 dB: a codec's or an ADPCM file's own noise reaches 6.5; an impact
 #: 10 dB over white noise about 13 at 48 kHz), and ``jump_db`` / 2 above the 4 ms before it
@@ -38,6 +38,9 @@ SHARP_DB = 18.0
 PREDICT_WINDOW = 0.1
 #: ... and counts where its match with the template stands this many of the match's spreads in noise out
 MATCH_Z = 6.0
+#: a lossy codec smears the step where the sound starts or stops (after its priming samples, into
+#: its padding) over its transform window: no impact is timed within this many samples of either
+CODEC_SETTLE = 2048
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,7 @@ class DetectorSettings:
         No impact within this of the start of the sound [s], in [0, 1].
     min_confidence : float
         Impacts below this confidence are not reported, in [0, 1]; the default :data:`MIN_CONFIDENCE`
-        (0.25: at or above the calibrated threshold of :func:`~lifter_lib.sound.calibrate`).
+        is the calibrated threshold of :func:`~lifter_lib.sound.calibrate`.
 
     Raises
     ------
@@ -294,21 +297,40 @@ def _faint_frames(c: np.ndarray, nl: int, blk: int, z: float, jump: float) -> np
     return out
 
 
-def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings, quiet_lead: int = 0) -> np.ndarray:
-    """First frames of the accepted candidate bursts (after the start guard and the hold-off): a loud
-    one's 0.5 ms frame over the floor and the 4 ms before it, or a faint one's 4 ms (:func:`_faint_frames`)."""
+def sound_span(env: Envelope, sample_rate: int, settings: DetectorSettings, quiet_lead: int = 0,
+               lossy: bool = False) -> tuple[int, int]:
+    """Frames ``[first, stop)`` in which impacts are looked for. The sound comes on at the first frame
+    within 0.1 s of the ``quiet_lead`` that reaches 0.3 of the noise floor (a codec's priming samples
+    or a recorder starting are far quieter: four ms of real noise are never 5 dB under it) and stops
+    after the last such frame (an encoder's padding); the guard inside both ends is ``start_guard_s``
+    and, for a lossy codec, :data:`CODEC_SETTLE` samples."""
+    hop = _frame_hop(settings, sample_rate)
+    n = int(np.ceil((0.1 * sample_rate + CODEC_SETTLE * lossy) / hop))
+    q = min(quiet_lead // hop, env.energy.size - 1)
+    head = env.energy[q: q + n] >= 0.3 * env.floor[q: q + n]
+    tail = env.energy[-n:] >= 0.3 * env.floor[-n:]
+    on = q + int(np.argmax(head)) if head.any() else q
+    off = env.energy.size - (int(np.argmax(tail[::-1])) if tail.any() else 0)
+    guard = int(np.ceil(max(settings.start_guard_s * sample_rate, CODEC_SETTLE * lossy) / hop))
+    return on + guard, off - guard
+
+
+def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings, span=(0, None),
+                     lossy: bool = False) -> np.ndarray:
+    """First frames of the accepted candidate bursts (in ``span``, from :func:`sound_span`, after the
+    hold-off; a lossy codec's pre-echo, up to a hold-off before a louder burst, is none): a loud one's
+    0.5 ms frame over the floor and the 4 ms before it, or a faint one's 4 ms (:func:`_faint_frames`)."""
     hop = _frame_hop(settings, sample_rate)
     dt = hop / sample_rate
+    first, stop = span
     e = env.energy
     nl = max(2, int(round(0.004 / dt)))
     c = np.zeros(e.size + 1)
     np.cumsum(e, out=c[1:])
     raw = _energy_before(c, env.floor, nl, 2)
-    # Early in the file, the sound starting after (near) silence - a codec's priming samples, a
-    # recorder starting - steps out of a stretch well below the noise floor (by 5 dB: four
-    # milliseconds of real noise are never that quiet): not an impact. Only in the first 0.1 s,
-    # so that a recording with a noise gate keeps its later impacts.
-    n_early = int(np.ceil((quiet_lead + 0.1 * sample_rate) / hop))
+    # Early in the sound, a burst out of a stretch well below the noise floor is its start-up, not an
+    # impact (only in its first 0.1 s, so that a recording with a noise gate keeps its later impacts)
+    n_early = int(np.ceil(first + 0.1 / dt))
     early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
     faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
                           10 ** (settings.jump_db / 20))
@@ -321,19 +343,20 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     del after, raw, c
     cand[:n_early] &= early_ok
     faint[:n_early] = False  # a faint burst in a file's first 0.1 s: its start-up, not a bounce
-    guard = (quiet_lead + settings.start_guard_s * sample_rate) / hop
+    cand[stop:] = faint[stop:] = False
     hold = settings.hold_off_s / dt
     blocked = np.zeros(e.size + 1, bool)
     accepted: list[int] = []
     span = max(1, int(round(0.003 / dt)))
-    _accept(cand, guard, e, span, False, hold, blocked, accepted)
-    _accept(faint, guard, e, nl, True, hold, blocked, accepted)  # a faint one: at its loudest frame
+    before = hold if lossy else 0.2 * hold
+    _accept(cand, first, e, span, False, hold, before, blocked, accepted)
+    _accept(faint, first, e, nl, True, hold, before, blocked, accepted)  # a faint one: at its loudest frame
     return np.sort(np.array(accepted, dtype=np.int64))
 
 
-def _accept(cand, guard, e, ext, at_peak: bool, hold, blocked, accepted) -> None:
+def _accept(cand, guard, e, ext, at_peak: bool, hold, before, blocked, accepted) -> None:
     """Runs of ``cand`` from frame ``guard`` on, loudest (in ``e``, over the run and ``ext`` frames on)
-    first, each blocking ``hold`` frames after it (and a fifth of that before: a pre-echo is not a
+    first, each blocking ``hold`` frames after it and ``before`` before it (a pre-echo is not a
     bounce); appends to ``accepted`` their first frames, or (``at_peak``) their loudest."""
     edges = np.flatnonzero(np.diff(np.concatenate([[0], cand.view(np.int8), [0]])))
     starts, stops = edges[::2], np.minimum(edges[1::2] - 1 + ext, e.size)
@@ -347,7 +370,7 @@ def _accept(cand, guard, e, ext, at_peak: bool, hold, blocked, accepted) -> None
     if at_peak:
         frames = np.array([s + int(np.argmax(e[s:z])) for s, z in zip(starts, stops, strict=True)])
     order = np.argsort(-strength, kind="stable")
-    after_n, before_n = int(np.ceil(hold)), int(np.ceil(0.2 * hold))
+    after_n, before_n = int(np.ceil(hold)), int(np.ceil(before))
     for i in order:
         f = frames[i]
         if not blocked[f]:
@@ -444,8 +467,8 @@ class OnsetRefiner:
     time, amplitude, confidence and SNR), never the audio around it."""
 
     def __init__(self, sample_rate: int, subtype: str, settings: DetectorSettings, quiet_lead: int = 0,
-                 method: str = "onset"):
-        self.sr, self.settings, self.method = sample_rate, settings, method
+                 method: str = "onset", stop: float = math.inf):
+        self.sr, self.settings, self.method, self.stop = sample_rate, settings, method, stop
         self.hop = _frame_hop(settings, sample_rate)
         self.var_floor = QUANTUM.get(subtype, 0.0) ** 2 / 6 / 64  # 1/64 of a difference of two roundings
         self.sos = _band_sos(sample_rate, *ONSET_BAND_HZ)
@@ -486,7 +509,7 @@ class OnsetRefiner:
             p = t[i] + r * (t[i] - t[i - 1]) * (1 + PREDICT_WINDOW) + 0.002
             if 0.3 <= r <= 0.98 and (i + 1 == t.size or t[i + 1] > p):
                 end = t[i] + min(3.0, (t[i] - t[i - 1]) * r / (1 - r) * 1.2 + 0.05)
-                z = int(min(end, t[i + 1] - self.settings.hold_off_s if i + 1 < t.size else end) * self.sr)
+                z = int(min(end, t[i + 1] - self.settings.hold_off_s if i + 1 < t.size else end, self.stop) * self.sr)
                 yield (int(t[i] * self.sr), z), t[i - 2: i + 1]
 
     def extend(self, x: np.ndarray, a: int, run) -> None:
