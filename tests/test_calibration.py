@@ -90,11 +90,11 @@ def test_faint_last_bounces_down_to_5_db(case, seed):
 
 
 def test_due_bounces_are_found_down_to_5_db():
-    """Over the formats and seeds of the sweep above, the impacts of 5 to 8 dB: at least 60 % are
-    found (none was when the search did not know when a bounce is due), and 95 % of 6 dB and up."""
+    """Over the formats and seeds of the sweep above, the impacts of 5 to 8 dB: at least 80 % are
+    found (none was when the search did not know when a bounce is due), and 97 % of 6 dB and up."""
     hits = [_fading(c, seed=s, snr_db=(20.0, 5.0))[2:] for c in C.CASES if c[0] not in _EIGHT_BIT for s in (21, 22)]
     found, snr = (np.concatenate(h) for h in zip(*hits, strict=True))
-    assert found[snr < 9].mean() >= 0.6 and found[snr >= 6].mean() >= 0.95, (found[snr < 9].mean(), found[snr >= 6].mean())
+    assert found[snr < 9].mean() >= 0.8 and found[snr >= 6].mean() >= 0.97, (found[snr < 9].mean(), found[snr >= 6].mean())
 
 
 @pytest.mark.parametrize("case", C.CASES, ids=[c[0] for c in C.CASES])
@@ -109,7 +109,7 @@ def test_every_kept_impact_is_placed_within_a_ms(case):
 
 
 def test_fewer_than_five_timed_says_how_many_were_heard_and_what_to_do():
-    x, times, snr = C.fading_bounce(48_000, snr_db=(12.0, 3.0), n=8, seed=2)
+    x, times, snr = C.fading_bounce(48_000, snr_db=(10.0, 3.0), n=8, seed=2)  # from 12 dB: e, from 6 impacts
     a = A.analyze(x, 48_000)
     assert a.status == "few-impacts"
     assert "heard" in a.message and "timed well enough" in a.message and "record closer" in a.message

@@ -6,9 +6,10 @@ loudest wins and holds off the next ``hold_off_s``. An Akaike picker places the 
 difference for a loud burst (to a fraction of a sample), on the band-passed signal for a faint one;
 its SNR gives a confidence, and onsets below ``min_confidence`` are only :attr:`Impacts.weak_times`.
 After the last impact of a run whose intervals shrink like a bounce's, the next is looked for where
-it is due, t_k + r (t_k - t_(k-1)): the best match of the run's last loud impact (its band-passed
+it is due, t_k + r (t_k - t_(k-1)): the best match of the run's latest clear impact (its band-passed
 first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands :data:`MATCH_Z` spreads out
-(its SNR: the match's) and the picker places an onset within 1 ms of it.
+(its SNR: the match's) and the picker places an onset within 1 ms of it. Only where the sound is
+on (:func:`sound_span`: not a codec's priming or padding) is an impact looked for.
 """
 
 from __future__ import annotations
@@ -37,7 +38,9 @@ SHARP_DB = 18.0
 #: a due bounce is looked for within this share of its predicted interval (and 2 ms) of where it is due
 PREDICT_WINDOW = 0.1
 #: ... and counts where its match with the template stands this many of the match's spreads in noise out
-MATCH_Z = 6.0
+#: (4.5: in the few hundred independent lags of a window, noise reaches it about once in a thousand
+#: windows, and the onset picker must also agree within 1 ms)
+MATCH_Z = 4.5
 #: a lossy codec smears the step where the sound starts or stops (after its priming samples, into
 #: its padding) over its transform window: no impact is timed within this many samples of either
 CODEC_SETTLE = 2048
@@ -497,7 +500,8 @@ class OnsetRefiner:
             self.rows.append(((a + k) / self.sr, peak, _confidence(snr), snr))
             self.prev_end = int(a + k) + 1
             n = int(round(0.004 * self.sr))
-            if snr >= 20 and int(k) + n <= y.shape[1]:  # the latest loud impact: the template of faint ones
+            if snr >= 14 and int(k) + n <= y.shape[1]:  # the latest clear impact (an 8-bit file's loudest
+                # are no clearer): the template of faint ones
                 self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak)
 
     def due(self):
