@@ -182,7 +182,7 @@ def calibration_table() -> dict:
     audible = cal.snr_db >= 5
     eight = np.char.startswith(cal.case.astype(str), "8-bit")
     print(f"calibration: {placed.sum()} of {cal.confidence.size} true impacts placed in {len(C.CASES)} cases "
-          f"(SNR {cal.snr_db.max():.0f} dB down to {cal.snr_db.min():.0f} dB); of those of 5 dB or more, "
+          f"(SNR {np.nanmax(cal.snr_db):.0f} dB down to {np.nanmin(cal.snr_db):.0f} dB); of those of 5 dB or more, "
           f"{(placed & audible & ~eight).sum()} of {(audible & ~eight).sum()} placed ({(placed & audible & eight).sum()} "
           f"of {(audible & eight).sum()} in the 8-bit files)")
     print(f"  {'confidence':>12s} {'impacts':>7s} {'within 0.5 ms':>13s} {'median err [ms]':>15s} {'largest [ms]':>12s}")
