@@ -500,8 +500,7 @@ class OnsetRefiner:
             self.rows.append(((a + k) / self.sr, peak, _confidence(snr), snr))
             self.prev_end = int(a + k) + 1
             n = int(round(0.004 * self.sr))
-            if snr >= 14 and int(k) + n <= y.shape[1]:  # the latest clear impact (an 8-bit file's loudest
-                # are no clearer): the template of faint ones
+            if snr >= 20 and int(k) + n <= y.shape[1]:  # the latest clear impact: the template of faint ones
                 self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak)
 
     def due(self):
