@@ -170,7 +170,7 @@ class Ball:
         """Drag per unit mass and speed squared, rho C_d A / (2 m) [1/m] (0 when drag is off)."""
         if not self.drag:
             return 0.0
-        area = math.pi * self.diameter**2 / 4.0
+        area = math.pi * self.diameter * self.diameter / 4.0  # a product: inf, not an error, when huge
         return self.rho * self.cd * area / (2.0 * self.mass)
 
     @property

@@ -195,12 +195,12 @@ class Linkage:
     @cached_property
     def y_min(self) -> float:
         """Lowest height of P (crank and rod folded, |OP| = L2 - L1) [m]."""
-        return float(np.sqrt((self.L2 - self.L1) ** 2 - self.L**2))
+        return float(np.sqrt(np.square(self.L2 - self.L1) - np.square(self.L)))  # inf, not an error, if huge
 
     @cached_property
     def y_max(self) -> float:
         """Highest height of P (crank and rod stretched, |OP| = L2 + L1) [m]."""
-        return float(np.sqrt((self.L2 + self.L1) ** 2 - self.L**2))
+        return float(np.sqrt(np.square(self.L2 + self.L1) - np.square(self.L)))
 
     @property
     def stroke(self) -> float:

@@ -147,7 +147,8 @@ def _band_sos(sample_rate: float, low_hz: float, high_hz: float):
     """Second-order sections of the detector's Butterworth band-pass (high edge <= 0.45 fs)."""
     from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
     high = min(high_hz, 0.45 * sample_rate)
-    require(low_hz < high, f"band {low_hz:g}-{high_hz:g} Hz does not fit a {sample_rate:g} Hz recording")
+    require(1e-6 * sample_rate <= low_hz < high, f"band_low_hz-band_high_hz {low_hz:g}-{high_hz:g} Hz does not fit a "
+                                                f"{sample_rate:g} Hz recording (the low edge is 1e-6 fs or more)")
     return sps.butter(2, [low_hz, high], btype="bandpass", fs=sample_rate, output="sos")
 
 
@@ -233,7 +234,7 @@ def envelope_from_energy(e: np.ndarray, sample_rate: int, subtype: str, settings
     np.maximum(floor, QUANTUM.get(subtype, 0.0) ** 2 / 12, out=floor)
     # a block that is mostly impacts (short recordings) must not raise the floor: cap at the median
     np.minimum(floor, np.median(e) + 1e-14, out=floor)
-    thr = floor * np.float32(10 ** (settings.threshold_db / 10))
+    thr = floor * np.float32(np.power(10.0, settings.threshold_db / 10))
     np.maximum(thr, e.max() * 10 ** (settings.relative_db / 10), out=thr)
     return Envelope(e, floor, thr, hop / sample_rate)
 
@@ -311,9 +312,9 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     n_early = int(np.ceil((quiet_lead + 0.1 * sample_rate) / hop))
     early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
     faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
-                          10 ** (settings.jump_db / 20))
+                          np.power(10.0, settings.jump_db / 20))
     np.maximum(raw, env.floor, out=raw)
-    raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
+    raw *= np.power(10.0, settings.jump_db / 10)  # now the level a sudden rise must exceed
     after = e.copy()  # this frame and the next
     np.maximum(after[:-1], e[1:], out=after[:-1])
     cand = after > env.threshold

@@ -308,6 +308,8 @@ def open_audio(source, sample_rate: float | None = None, name: str | None = None
     """Open a recording without decoding it (soundfile first; FFmpeg first for MP4, WebM, AAC, Opus)."""
     if name is not None and not isinstance(name, str):
         raise LifterError(f"name must be a string, got {type(name).__name__}")
+    if sample_rate is not None:  # a file has its own rate, but a rate given with it must still be one
+        require_positive("sample_rate", sample_rate)
     if isinstance(source, (np.ndarray, list, tuple)) and not (
             isinstance(source, (list, tuple)) and source and isinstance(source[0], (bytes, str))):
         return _array_source(source, sample_rate, name or "array")

@@ -222,6 +222,7 @@ def _require_bounces(res: Restitution, what: str) -> None:
 def _line(x: np.ndarray, y: np.ndarray) -> tuple[float, float, tuple[float, float]]:
     """Least-squares line: intercept, slope and the slope's 95 % t-interval."""
     from scipy import stats  # here, not at the top: scipy.stats takes 0.5 s to import
+    require(np.ptp(x) > 0, f"a line through {x.size} points needs impact speeds that differ, got {x[:3]}...")
     fit = stats.linregress(x, y)
     half = _t_quantile(x.size - 2) * fit.stderr
     return float(fit.intercept), float(fit.slope), (float(fit.slope - half), float(fit.slope + half))

@@ -137,7 +137,7 @@ def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | 
     e, g = _check_e(e), require_positive("gravity g", g)
     omega = require_positive("crank speed omega", omega)
     n = require_int("n (revolutions per bounce)", n, lo=1)
-    target = _K(e, n, g) / omega**2
+    target = _K(e, n, g) / np.square(omega)  # numpy: inf, not an error, for an extreme omega
     tf = lk.theta_fastest
     out = []
     if lk.dheight(tf) < target:
@@ -150,7 +150,8 @@ def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | 
         if f(lo) * f(hi) > 0:
             continue
         th = brentq(f, lo, hi, xtol=1e-14) if f(lo) != f(hi) else tf
-        A = float(lk.d2height(th)) * omega**2
+        A = float(lk.d2height(th)) * omega * omega
+        require(math.isfinite(A), f"crank speed omega = {omega:g} rad/s: the plate acceleration overflows")
         J = impact_jacobian(e, A, g)
         lam = np.linalg.eigvals(J)
         v = g * T / 2.0
@@ -198,7 +199,7 @@ def crank_window(e: float = 0.63, n: int = 1, linkage: Linkage | None = None,
         return float(lk.d2height(th)) * K / float(lk.dheight(th)) - a_lo
 
     th_hi = lk.theta_top - 1e-9
-    require(accel(th_hi) < 0, "no period-doubling bound found on the rising branch")
+    require(accel(th_hi) < 0 < accel(tf), "no period-doubling bound found on the rising branch")
     from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
 
     th = brentq(accel, tf, th_hi, xtol=1e-14)

@@ -7,7 +7,7 @@ from functools import partial
 
 import ipywidgets as W
 
-from ..errors import LifterError
+from ..errors import LifterError, require_positive
 from ..plots.live import new_figure
 from . import LiveApp, slider
 
@@ -51,6 +51,7 @@ def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp
     """
     from ..plots.beyond import GainsView
 
+    duration = require_positive("gains_app: duration", duration)
     s_ = partial(slider, width="330px")
     controls = {
         "Kp": s_(30.0, 0.0, 80.0, 1.0, "Kp [rad/s per s]"),

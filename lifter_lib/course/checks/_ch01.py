@@ -111,4 +111,4 @@ def ex1_accel_at_middle(omega, answer_m_s2) -> CheckResult:
                   hint="At constant crank speed the acceleration is y''(theta) omega^2 (no omega_dot term); "
                        "take theta on the rising branch (k.theta_from_displacement).",
                   slips=[(-expected, "the size is right but the sign is not: is the plate still speeding up there?"),
-                         (expected / omega, "y''(theta) omega, where the acceleration needs omega squared")])
+                         (expected / omega if omega else math.nan, "y''(theta) omega, where the acceleration needs omega squared")])

@@ -224,7 +224,7 @@ def _clock_from_t0(t0, x0, yT, vT, t_final, **kw):
 def ex3_last_gain(N, answer) -> CheckResult:
     """Exercise 3.1: change of the last plan's input slope du/dt [V/s] per 1 rad/s of measured speed
     error at the last update of Fig. 7 with division number N (a = 1, T = 0.5 s)."""
-    N = require_int("N", N, lo=1)
+    N = require_int("N", N, lo=1, hi=10**6)
     tau = FIG7.T / N
     a = FIG7.a
     one, zero = coefficients(0.0, 1.0, 0.0, 0.0, tau, a), coefficients(0.0, 0.0, 0.0, 0.0, tau, a)

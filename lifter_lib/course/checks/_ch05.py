@@ -254,6 +254,7 @@ def ex5_steady_plate_speed(omega, e, answer_m_s) -> CheckResult:
 def ex5_heavy_plate_error(mass_ratio, answer) -> CheckResult:
     """Exercise 5.5: relative error of Eq. 13 against Eq. 12 for a 2.1 m/s ball hit by a 0.45 m/s plate."""
     mass_ratio = require_finite("mass_ratio", mass_ratio)
+    require(mass_ratio >= 0, f"mass_ratio must be >= 0 (a plate mass), got {mass_ratio:g}")
     e, vl, vb = 0.65, 0.45, -2.1
     expected = (impact(vl, vb, e, 0.0) - impact(vl, vb, e, mass_ratio)) / impact(vl, vb, e, mass_ratio)
     return close_to(answer, expected, rel=1e-3, what=f"the relative error at m/M = {mass_ratio:g}",

@@ -212,6 +212,8 @@ def _culprit(ref, machine: dict, plate):
 @exercise("9.run", None)
 def lifter_run(mine, reference, machine: dict, plate=None, names: dict | None = None) -> CheckResult:
     """The whole run: your machine's hits against the library's, to 1e-9 s, 1e-9 m and 1e-8 m/s."""
+    if not all(hasattr(r, "collisions") for r in (mine, reference)):
+        return CheckResult(False, "give the two runs simulate returned: yours, then the library's")
     names = names or {}
     dep = _first_departure(mine, reference)
     n = len(reference.collisions)
