@@ -13,22 +13,26 @@ exactly one group below, and ``test_every_public_name_is_in_one_group`` fails fo
   itself), or, if finite, accepted with a result holding no inf. A string argument, set to "" and to
   nonsense, gives a result or a one-line ``LifterError``. NaN is refused; in a result it is
   only the library's documented "none" (no next hit, a phase not reached). Never a raw error or a hang.
+  ``checks.check`` gets every exercise with each hostile value as every argument, as a number and as a
+  function returning it; the CLI, one hostile value of each kind (tests/test_cli_hostile.py: every flag).
 * FORMULAS, the paper's equations: plain numpy functions with no guard of their own (the doors above
   are where NaN is refused). (a) Near the documented call, every number scaled by a factor in
   [0.8, 1.25], the result is finite. (b) Any one number at a hostile value, given as a numpy float64
   (Python's own float arithmetic raises ZeroDivisionError where numpy gives inf), returns within the
-  time limit without raising: NaN or inf in the result is allowed, propagated as numpy does.
+  time limit without a raw error: NaN or inf in the result is allowed, propagated as numpy does (the
+  stability formulas may instead say in one LifterError that a value leaves their range).
 * ANALYSES, the library's computations and drawings of its own results (robustness, stability scans,
   the sound analyses, the report, the plots): the valid call, made from the library's own results,
-  returns within the time limit (NaN or inf where they document a "none"); the value objects they take are refused at their
-  constructor (or, accepted, never make a raw error). Their plain numbers (``tol``, ``dpi``, ...) are
-  trusted like a formula's and are not driven.
+  returns within the time limit (NaN or inf where they document a "none"); each number of a value
+  object they take is refused at its constructor or, accepted, never makes a raw error. Their plain
+  numbers (``tol``, ``dpi``, ...) are trusted like a formula's and are not driven.
 * RECORDS (results, a formula's state) are frozen dataclasses; ERRORS are ``LifterError``\\ s; the
   CONSTANTS hold only finite numbers, strings and existing paths.
 
-A valid call is derived, never written per name: the first call the name's own Examples doctest makes,
-else its signature's defaults, with the arguments that have none made by :data:`ARGUMENTS` (one
-builder per parameter name, from presets, value objects' defaults and other public names' results).
+A valid call is derived, never written per name: the first call the name's own Examples doctest makes
+(else none), and its signature's defaults, with each parameter still without a value (no default, or
+None) made by :data:`ARGUMENTS`: one builder per parameter name, from presets, value objects' defaults
+and other public names' valid results.
 """
 
 from __future__ import annotations
@@ -150,23 +154,30 @@ ARGUMENTS = {
     "grids": lambda: [("e_real", [0.6, 0.63], "Kp", [20.0, 30.0])], "setup": LoopSetup,
     "e": lambda: 0.63, "plate_accel": lambda: -3.0, "theta": lambda: 0.0, "omega": lambda: 16.0,
     "targets": lambda: result_of("next_targets")[0], "t_from": lambda: 0.5, "t_to": lambda: 1.0,
+    "linkage": Linkage, "c1": Controller1Params, "scenario": lambda: PUBLIC["FIG6"],
 }
 
 
 @functools.cache
 def _tmp() -> str:
+    import atexit
+    import shutil
     import tempfile
 
-    return tempfile.mkdtemp()
+    folder = tempfile.mkdtemp()
+    atexit.register(shutil.rmtree, folder, True)
+    return folder
 
 
 def valid_call(name):
+    """The example's call (or none), with the parameters it leaves without a value made by ARGUMENTS."""
     fn = PUBLIC[name]
-    found = _example_call(fn)
-    if found:
-        return found
-    params = inspect.signature(fn).parameters.values()
-    return (), {p.name: ARGUMENTS[p.name]() for p in params if p.name in ARGUMENTS and p.default in (p.empty, None)}
+    args, kwargs = _example_call(fn) or ((), {})
+    given = inspect.signature(fn).bind_partial(*args, **kwargs).arguments
+    for p in inspect.signature(fn).parameters.values():
+        if p.name in ARGUMENTS and given.get(p.name) is None and p.default in (p.empty, None):
+            kwargs = {**kwargs, p.name: ARGUMENTS[p.name]()}
+    return args, kwargs
 
 
 @functools.cache
@@ -188,14 +199,15 @@ def numbers_of(fn, args, kwargs, value_objects_only=False):
     bound.apply_defaults()
     out = []
     for name, v in bound.arguments.items():
-        hint = str(bound.signature.parameters[name].annotation)
+        hint = str(bound.signature.parameters[name].annotation).split(" | ")[0]  # "float | None": float
         if value_objects_only:
             pass
-        elif _is_number(v) or (v is None and ("float" in hint or "int" in hint)):
-            out.append((name, None, HOSTILE_INT if isinstance(v, int) or (v is None and "float" not in hint) else HOSTILE))
+        elif _is_number(v) or (v is None and hint in ("float", "int")):
+            whole = isinstance(v, (int, np.integer)) or (v is None and hint == "int")
+            out.append((name, None, HOSTILE_INT if whole else HOSTILE))
         elif isinstance(v, str):
             out.append((name, None, HOSTILE_STR))
-        if type(v).__name__ in CONSTRUCTORS or (not value_objects_only and type(v).__name__ in RECORDS):
+        if type(v) in BUILD or (not value_objects_only and type(v).__name__ in RECORDS):
             out += [(name, f.name, HOSTILE_INT if isinstance(getattr(v, f.name), int) else HOSTILE)
                     for f in dataclasses.fields(v) if _is_number(getattr(v, f.name))]
     return bound, out
@@ -437,7 +449,7 @@ def test_a_formula_given_a_hostile_number_returns_without_raising(name):
                 continue
             try:
                 _judged(fn(*a, **k))
-            except LifterError as err:  # a bounce-map formula says the loop left its working range
+            except LifterError as err:  # a stability formula's own range (e in (0, 1), the loop's working range)
                 assert "\n" not in str(err), err
 
 
