@@ -9,7 +9,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .errors import LifterError, require
+from .errors import LifterError, require, require_finite, require_positive
 from .sim.batch import PER_RUN, PER_RUN_C1, PER_RUN_MOTOR, simulate_batch, vary
 from .sim.presets import preset
 from .sim.simulator import LiftingSetup
@@ -270,8 +270,9 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
     """
     s = preset("fig11") if base is None else base
     require(s.c1.Ki != 0.0 or s.c1.Kiy != 0.0, "both integral gains are zero: no factor can change them")
-    require(tol > 0 and step > 0, f"tol and step must be > 0, got tol = {tol:g}, step = {step:g}")
+    tol, step, max_factor = require_positive("tol", tol), require_positive("step", step), require_finite("max_factor", max_factor)
     require(max_factor >= 1.0, f"max_factor must be >= 1, got {max_factor:g}")
+    require((max_factor - 1.0) / step <= 1000, f"step = {step:g} gives more than 1000 factors up to max_factor")
     factors = np.round(np.arange(1.0, max_factor + step / 2, step), 10)
     B = simulate_batch(vary(s, Ki=factors * s.c1.Ki, Kiy=factors * s.c1.Kiy))
     phases = _phase_windows(s)

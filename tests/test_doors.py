@@ -23,9 +23,10 @@ exactly one group below, and ``test_every_public_name_is_in_one_group`` fails fo
   stability formulas may instead say in one LifterError that a value leaves their range).
 * ANALYSES, the library's computations and drawings of its own results (robustness, stability scans,
   the sound analyses, the report, the plots): the valid call, made from the library's own results,
-  returns within the time limit (NaN or inf where they document a "none"); each number of a value
-  object they take is refused at its constructor or, accepted, never makes a raw error. Their plain
-  numbers (``tol``, ``dpi``, ...) are trusted like a formula's and are not driven.
+  returns within the time limit (NaN or inf where they document a "none"); each number they take
+  (an argument such as ``tol`` or ``dpi``, or a field of a value object) at each hostile value is
+  refused at its constructor naming it, or gives a result or a one-line ``LifterError``: never a raw
+  error or a hang. Their string arguments (a colour map's name) go to matplotlib as they are.
 * RECORDS (results, a formula's state) are frozen dataclasses; ERRORS are ``LifterError``\\ s; the
   CONSTANTS hold only finite numbers, strings and existing paths.
 
@@ -192,7 +193,7 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, (bool, np.bool_))
 
 
-def numbers_of(fn, args, kwargs, value_objects_only=False):
+def numbers_of(fn, args, kwargs):
     """``(bound arguments, [(parameter, field or None, hostile values), ...])``: each number (or string)
     the call passes; a parameter left at None counts when its annotation says float or int."""
     bound = inspect.signature(fn).bind(*args, **kwargs)
@@ -200,23 +201,21 @@ def numbers_of(fn, args, kwargs, value_objects_only=False):
     out = []
     for name, v in bound.arguments.items():
         hint = str(bound.signature.parameters[name].annotation).split(" | ")[0]  # "float | None": float
-        if value_objects_only:
-            pass
-        elif _is_number(v) or (v is None and hint in ("float", "int")):
+        if _is_number(v) or (v is None and hint in ("float", "int")):
             whole = isinstance(v, (int, np.integer)) or (v is None and hint == "int")
             out.append((name, None, HOSTILE_INT if whole else HOSTILE))
         elif isinstance(v, str):
             out.append((name, None, HOSTILE_STR))
-        if type(v) in BUILD or (not value_objects_only and type(v).__name__ in RECORDS):
+        if type(v) in BUILD or type(v).__name__ in RECORDS:
             out += [(name, f.name, HOSTILE_INT if isinstance(getattr(v, f.name), int) else HOSTILE)
                     for f in dataclasses.fields(v) if _is_number(getattr(v, f.name))]
     return bound, out
 
 
-def hostile_calls(fn, args, kwargs, value_objects_only=False, numpy=False):
+def hostile_calls(fn, args, kwargs, numpy=False):
     """``(label, value, make)`` for each number of the call at each hostile value (a numpy float64 if
     ``numpy``); ``make()`` gives the call's ``(args, kwargs)`` (a value object may raise its LifterError)."""
-    bound, numbers = numbers_of(fn, args, kwargs, value_objects_only)
+    bound, numbers = numbers_of(fn, args, kwargs)
     for name, field, values in numbers:
         for bad in (np.float64(b) if numpy and type(b) is float else b for b in values):
             def make(name=name, field=field, bad=bad):
@@ -455,13 +454,15 @@ def test_a_formula_given_a_hostile_number_returns_without_raising(name):
 
 # ----- analyses and drawings ------------------------------------------------------------------------
 @pytest.mark.parametrize("name", sorted(ANALYSES))
-def test_an_analysis_of_the_librarys_own_results_works_and_its_value_objects_refuse_hostile_numbers(name):
+def test_an_analysis_of_the_librarys_own_results_works_and_refuses_hostile_numbers_in_one_line(name):
     fn = PUBLIC[name]
     args, kwargs = valid_call(name)
-    with _TimeLimit(30), warnings.catch_warnings():
+    with _TimeLimit(60), warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
         fn(*args, **kwargs)
-        for label, _, make in hostile_calls(fn, args, kwargs, value_objects_only=True):
+        for label, bad, make in hostile_calls(fn, args, kwargs):
+            if isinstance(bad, str):
+                continue
             try:
                 a, k = make()
             except LifterError as err:

@@ -9,6 +9,7 @@ import textwrap
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..errors import require, require_finite, require_positive
 from . import _new_ax
 from .live import View
 
@@ -113,6 +114,8 @@ def plot_zoom(rec, onset, impacts=None, truth=None, before=0.002, after=0.006, a
     -------
     matplotlib.axes.Axes
     """
+    onset, before, after = require_finite("onset", onset), require_positive("before", before), require_positive("after", after)
+    require(0.0 <= onset <= rec.duration, f"onset = {onset:g} s must lie inside the recording [0, {rec.duration:g}] s")
     truth = None if truth is None else np.asarray(truth, dtype=float)
     ax = _ax(ax, (6, 3))
     sr = rec.sample_rate

@@ -7,7 +7,7 @@ import numpy as np
 from matplotlib.animation import FuncAnimation
 from matplotlib.patches import Circle
 
-from ..errors import LifterError
+from ..errors import LifterError, require_positive
 from . import _layout
 
 BALL_RADIUS = 0.020  #: the ping-pong ball (40 mm) [m]
@@ -26,7 +26,7 @@ def lifting_animation(result, t_from: float, t_to: float, *, fps: float = 12.0, 
     fps : float, optional
         Frames per second of simulated time.
     dpi : float, optional
-        Resolution of the frames (the output grows with its square).
+        Resolution of the frames, 10 to 300 (the output grows with its square).
     title : str, optional
         Title above the time.
 
@@ -36,6 +36,8 @@ def lifting_animation(result, t_from: float, t_to: float, *, fps: float = 12.0, 
         The HTML (at most 2 MB: a LifterError asks for fewer frames or a lower dpi otherwise).
     """
     _check_window(result, t_from, t_to, fps)
+    if not 10 <= require_positive("dpi", dpi) <= 300:
+        raise LifterError(f"dpi must be in [10, 300], got {dpi:g}")
     lk, s = result.setup.linkage, result.setup
     frames = np.arange(t_from, t_to, 1.0 / fps)
     theta = np.interp(frames, result.t, result.crank_angle)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import require_int, require_positive
 from . import _layout
 from .live import View
 
@@ -26,6 +27,7 @@ def plot_horizons(T: float = 0.5, N: int = 4, axes=None):
     """
     import matplotlib.pyplot as plt
 
+    T, N = require_positive("T", T), require_int("N", N, 1, 100)
     if axes is None:
         fig, axes = plt.subplots(2, 1, figsize=(7, 4.2), sharex=True)
     ax_a, ax_b = axes

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import require_int
 from .synth import PlateSound, render
 
 TOLERANCE_S = 0.5e-3   #: an impact is "timed well" within this of the truth [s]
@@ -163,6 +164,7 @@ def calibrate(cases=CASES, seed: int = 0, repeats: int = REPEATS) -> Calibration
     """
     from . import analysis, detection
 
+    seed, repeats = require_int("seed", seed, lo=0), require_int("repeats", repeats, 1, 100)
     settings = detection.DetectorSettings(min_confidence=0.0)
     rows, delays = [], {}
     for k, (label, sr, how, clip, hum) in enumerate(list(cases) * repeats):

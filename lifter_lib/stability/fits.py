@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ball.flight import desired_interval
-from ..errors import require
+from ..errors import require, require_int, require_positive
 from .bounce_map import LoopSetup, _by_magnitude, _reduced, analyse_loop
 
 
@@ -92,7 +92,9 @@ def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, ampli
     setup = LoopSetup(Hr=Hr, c1=c1)  # checks Hr and c1
     c1 = setup.c1
     require(0 <= amplitude < Hr - c1.Ypref, f"amplitude = {amplitude:g} m must be >= 0 and keep Hr above Y_pref")
-    rng = np.random.default_rng(seed)
+    duration, every = require_positive("duration", duration), require_positive("every", every)
+    require(duration / every <= 10_000, f"duration / every = {duration / every:g} Hr steps; at most 10000")
+    rng, skip = np.random.default_rng(require_int("seed", seed, lo=0)), require_int("skip", skip, lo=0)
     hr = ((0.0, Hr),) + tuple((float(t), float(Hr + rng.uniform(-amplitude, amplitude)))
                               for t in np.arange(every, duration, every))
     r = simulate(LiftingSetup(duration=duration, hr=hr, c1=c1))

@@ -261,8 +261,8 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
     >>> open_loop_apexes([19.0], transient=100, keep=8).period.tolist()
     [1]
     """
-    lk, e, g, rest_speed, w, rh, th0 = _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g,
-                                                   grid, rest_speed)
+    lk, e, g, rest_speed, w, rh, th0, transient, keep, grid = _scan_inputs(
+        omegas, e, release_height, theta0, transient, keep, linkage, g, grid, rest_speed)
     m = w.size
     tb, hb, vb = np.zeros(m), rh.copy(), np.zeros(m)  # the current flight of each run
     alive = np.ones(m, dtype=bool)
@@ -305,8 +305,8 @@ def _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g,
     w = np.atleast_1d(np.asarray(omegas, dtype=float))
     require(w.ndim == 1 and w.size >= 1 and bool(np.all(np.isfinite(w) & (w > 0))),
             "crank speeds must be a 1-d array of positive finite numbers")
-    for name, n, lo in (("transient", transient, 0), ("keep", keep, 2), ("grid", grid, 1)):
-        require_int(name, n, lo=lo)
+    transient, keep, grid = (require_int(name, n, lo, hi) for name, n, lo, hi in
+                             (("transient", transient, 0, 10**5), ("keep", keep, 2, 10**4), ("grid", grid, 1, 10**3)))
     m = w.size
     rh = np.asarray(release_height, dtype=float)
     th0 = np.asarray(lk.theta_bottom if theta0 is None else theta0, dtype=float)
@@ -315,7 +315,7 @@ def _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g,
                 f"{name} must be one finite value or one per crank speed ({m})")
     rh, th0 = np.broadcast_to(rh, (m,)).copy(), np.broadcast_to(th0, (m,)).copy()
     require(bool(np.all(rh > lk.displacement(th0))), "the ball must be released above the plate")
-    return lk, e, g, float(rest_speed), w, rh, th0
+    return lk, e, g, float(rest_speed), w, rh, th0, transient, keep, grid
 
 
 def _next_open_loop_hit(gap, idx, tb, h, v, S, g, grid):
