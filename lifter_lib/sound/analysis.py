@@ -178,25 +178,29 @@ def _scan(src: AudioSource, settings: DetectorSettings) -> _Scan:
     """Envelopes of every channel (pass 1), then the onsets of each channel's candidates (pass 2)."""
     sr = src.sample_rate
     b = EnvelopeBuilder(sr, src.n_channels, settings, int(src.frames * 1.01) + BLOCK if src.frames else None)
-    keep_n = int(KEEP_S * sr)
-    kept, n = [], 0
-    for blk in src.blocks(max(b.hop, loading.BLOCK // b.hop * b.hop)):  # whole frames: no rest to join
-        check_finite(blk, n, src.name)
+    size, n = max(b.hop, loading.BLOCK // b.hop * b.hop), 0  # whole frames: no rest to join
+    keep_n = int(min(KEEP_S * sr, (src.frames or math.inf) * 1.01 + size))  # (PyAV's frames are a guess)
+    data = getattr(src, "data", None)  # an array: already in memory; else kept in ``buf`` if short
+    buf = np.empty((keep_n, src.n_channels)) if data is None and (src.frames or 0) <= KEEP_S * sr else None
+    lo, hi = np.full(src.n_channels, np.inf), np.full(src.n_channels, -np.inf)
+    for blk in src.blocks(size):
+        bl, bh = check_finite(blk, n, src.name)
+        lo, hi = np.minimum(lo, bl), np.maximum(hi, bh)
         b.add(blk)
+        if buf is not None and n + blk.shape[0] <= keep_n:
+            buf[n: n + blk.shape[0]] = blk
+        else:
+            buf = None
         n += blk.shape[0]
-        if kept is not None:
-            kept.append(blk)
-            if n > keep_n:
-                kept = None
     check_duration(n, sr, src.name)
-    data = np.concatenate(kept) if kept else None
+    data = buf[:n] if buf is not None else data
     energy = b.energy()
     envs = [envelope_from_energy(energy[:, c], sr, src.subtype, settings) for c in range(src.n_channels)]
     frames = [candidate_frames(envs[c], sr, settings, int(b.quiet_lead[c])) for c in range(src.n_channels)]
     wins = [refine_windows(f, b.hop, sr, settings, n) for f in frames]
     refiners = [OnsetRefiner(sr, src.subtype, settings, int(b.quiet_lead[c])) for c in range(src.n_channels)]
     _refine(src, frames, wins, refiners, data)
-    return _Scan([r.impacts() for r in refiners], envs, data, n, (b.hi - b.lo) <= 1e-6, b.hi)
+    return _Scan([r.impacts() for r in refiners], envs, data, n, (hi - lo) <= 1e-6, hi)
 
 
 def _refine(src: AudioSource, frames, wins, refiners, data) -> None:

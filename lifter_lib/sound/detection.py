@@ -13,6 +13,7 @@ first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands :data:`MATCH
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -143,6 +144,7 @@ class Envelope:
         return (np.arange(self.energy.size) + 0.5) * self.frame_s
 
 
+@functools.lru_cache
 def _band_sos(sample_rate: float, low_hz: float, high_hz: float):
     """Second-order sections of the detector's Butterworth band-pass (high edge <= 0.45 fs)."""
     from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
@@ -165,15 +167,13 @@ class EnvelopeBuilder:
         self.n_channels, self.n = n_channels, 0
         self.zi = None
         self.rest = np.zeros((0, n_channels))
-        # the energy is written into one array, sized from the expected length (``frames``
-        # samples) and grown if need be: no list of parts to join (twice the memory) at the end
-        self.buf = np.empty((max(16, (frames or 0) // self.hop + 2), n_channels))
+        # the energy is written into one float32 array (half the memory; the candidates need no
+        # more digits), sized from the expected length (``frames`` samples) and grown if need be
+        self.buf = np.empty((max(16, (frames or 0) // self.hop + 2), n_channels), dtype=np.float32)
         self.m = 0
         self.first = None
         self.quiet_lead = np.zeros(n_channels, dtype=np.int64)
         self.settled = np.zeros(n_channels, dtype=bool)
-        self.lo = np.full(n_channels, np.inf)
-        self.hi = np.full(n_channels, -np.inf)
 
     def add(self, block: np.ndarray) -> None:
         """Feed the next block (float64, ``(n, channels)``)."""
@@ -191,8 +191,6 @@ class EnvelopeBuilder:
                 self.settled[c] = True
             else:
                 self.quiet_lead[c] = self.n + block.shape[0]
-        self.lo = np.minimum(self.lo, block.min(axis=0))
-        self.hi = np.maximum(self.hi, block.max(axis=0))
         if self.n_channels == 1:  # one channel: a 1-D filter is faster
             y, zi = sps.lfilter(*self.ba, block[:, 0], zi=self.zi[:, 0])
             y, self.zi = y[:, None], zi[:, None]
@@ -202,7 +200,7 @@ class EnvelopeBuilder:
         m = y2.shape[0] // self.hop
         if m:
             if self.m + m > self.buf.shape[0]:
-                grown = np.empty((max(2 * self.buf.shape[0], self.m + m), self.n_channels))
+                grown = np.empty((max(2 * self.buf.shape[0], self.m + m), self.n_channels), self.buf.dtype)
                 grown[: self.m] = self.buf[: self.m]
                 self.buf = grown
             f = y2[: m * self.hop].reshape(m, self.hop, self.n_channels)

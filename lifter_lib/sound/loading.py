@@ -38,6 +38,9 @@ QUANTUM = {"PCM_S8": 2.0**-7, "PCM_U8": 2.0**-7, "int8": 2.0**-7, "uint8": 2.0**
            "PCM_24": 2.0**-23, "PCM_32": 2.0**-31, "int32": 2.0**-31}
 
 _CHANNEL_NAMES = {"left": 0, "right": 1}
+#: integer encodings libsndfile reads faster as integers, scaled (the same values as its float64)
+_INT_READ = {"PCM_S8": "int16", "PCM_U8": "int16", "PCM_16": "int16", "ULAW": "int16", "ALAW": "int16",
+             "PCM_24": "int32", "PCM_32": "int32"}
 
 
 @dataclass(frozen=True)
@@ -138,18 +141,19 @@ class _SoundfileSource(AudioSource):
     def _blocks(self, size: int) -> Iterator[np.ndarray]:
         import soundfile as sf
 
-        got = 0
+        got, dtype = 0, _INT_READ.get(self.subtype, "float64")
+        scale = {"int16": 2.0**-15, "int32": 2.0**-31}.get(dtype)
         try:
             with quiet_stderr():
                 f = sf.SoundFile(self._opener())
             with f:
                 while True:
                     with quiet_stderr():
-                        b = f.read(size, dtype="float64", always_2d=True)
+                        b = f.read(size, dtype=dtype, always_2d=True)
                     if b.shape[0] == 0:
                         break
                     got += b.shape[0]
-                    yield b
+                    yield b if scale is None else b * scale
         except (sf.LibsndfileError, RuntimeError) as exc:
             raise LifterError(f"{self.name} could not be decoded after {got} frames ({_short_error(exc)})") from None
         if self.frames > 0 and got < self.frames:
@@ -219,7 +223,7 @@ def _full_scale(a: np.ndarray) -> np.ndarray:
     if np.issubdtype(a.dtype, np.integer):
         info = np.iinfo(a.dtype)
         return a.astype(np.float64) / max(abs(info.min), info.max)
-    return a.astype(np.float64)
+    return a.astype(np.float64, copy=False)
 
 
 def _import_av():
@@ -382,10 +386,12 @@ def check_duration(n: int, sample_rate: int, label: str) -> None:
             f"{label} is too short: {length}, need at least {MIN_DURATION_S * 1000:.0f} ms")
 
 
-def check_finite(block: np.ndarray, offset: int, label: str) -> None:
-    """Refuse NaN, infinite or larger than :data:`MAX_SAMPLE` samples, naming the first one."""
-    if block.size and -MAX_SAMPLE <= block.min() and block.max() <= MAX_SAMPLE:
-        return  # the usual case, in two passes without temporaries (NaN fails both comparisons)
+def check_finite(block: np.ndarray, offset: int, label: str) -> tuple[np.ndarray, np.ndarray]:
+    """Refuse NaN, infinite or larger than :data:`MAX_SAMPLE` samples, naming the first one; the
+    smallest and the largest sample of each channel of ``block`` (not empty)."""
+    lo, hi = block.min(axis=0), block.max(axis=0)
+    if -MAX_SAMPLE <= lo.min() and hi.max() <= MAX_SAMPLE:
+        return lo, hi  # the usual case, in two passes without temporaries (NaN fails both comparisons)
     for bad, what in ((~np.isfinite(block), "NaN or infinite samples ("),
                       (np.abs(block) > MAX_SAMPLE, f"samples beyond {MAX_SAMPLE:g} in size (full scale is 1; ")):
         if bad.any():
