@@ -310,13 +310,13 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
     faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
                           10 ** (settings.jump_db / 20))
+    del c  # (float64, the largest array here: not needed from here on)
     np.maximum(raw, env.floor, out=raw)
     raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
-    after = e.copy()  # this frame and the next
-    np.maximum(after[:-1], e[1:], out=after[:-1])
-    cand = after > env.threshold
-    cand &= after > raw
-    del after, raw, c
+    np.maximum(raw, env.threshold, out=raw)  # ... and the threshold: this frame or the next must exceed both
+    cand = e > raw
+    cand[:-1] |= e[1:] > raw[:-1]
+    del raw
     cand[:n_early] &= early_ok
     faint[:n_early] = False  # a faint burst in a file's first 0.1 s: its start-up, not a bounce
     guard = (quiet_lead + settings.start_guard_s * sample_rate) / hop
@@ -333,7 +333,7 @@ def _accept(cand, guard, e, ext, at_peak: bool, hold, blocked, accepted) -> None
     """Runs of ``cand`` from frame ``guard`` on, loudest (in ``e``, over the run and ``ext`` frames on)
     first, each blocking ``hold`` frames after it (and a fifth of that before: a pre-echo is not a
     bounce); appends to ``accepted`` their first frames, or (``at_peak``) their loudest."""
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], cand.view(np.int8), [0]])))
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], cand, [False]]).view(np.int8)))  # (int8, not int64)
     starts, stops = edges[::2], np.minimum(edges[1::2] - 1 + ext, e.size)
     keep = starts >= guard
     starts, stops = starts[keep], stops[keep]
