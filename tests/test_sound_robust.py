@@ -239,6 +239,20 @@ def test_blocks_give_the_same_impacts_as_one_piece(tmp_path, monkeypatch):
     assert np.allclose(a.impacts.times, whole.times, atol=2e-6)
 
 
+@pytest.mark.parametrize("fmt, subtype", [("WAV", "PCM_U8"), ("WAV", "PCM_16"), ("WAV", "PCM_24"), ("WAV", "PCM_32"),
+                                          ("WAV", "ULAW"), ("AIFF", "PCM_S8"), ("AIFF", "ALAW"), ("FLAC", "PCM_24")])
+def test_integer_encodings_read_as_libsndfile_reads_them(tmp_path, fmt, subtype):
+    """Integer encodings are read as integers and scaled: the very samples of libsndfile's float64."""
+    from lifter_lib.sound.loading import open_audio
+
+    x = np.clip(np.random.default_rng(1).standard_normal((5000, 2)) * 0.3, -1, 1)
+    x[:2] = [[1, -1], [-1, 1]]  # full scale, both ways
+    path = tmp_path / f"x.{fmt.lower()}"
+    sf.write(path, x, SR, subtype=subtype, format=fmt)
+    got = np.concatenate(list(open_audio(path).blocks(1000)))
+    assert np.array_equal(got, sf.read(path, dtype="float64", always_2d=True)[0])
+
+
 # ----- 7. a low-SNR impact is placed within 1 ms or not reported -----------------------------------
 # (the calibrated threshold keeps impacts of which 95 % lie within 0.5 ms - see
 # test_calibration.py - and none further off than 1 ms; before, 0.5 ms for every impact, which
