@@ -51,7 +51,8 @@ from .restitution import (
     restitution,
 )
 
-#: recordings up to this long are kept in memory (for plots); longer ones are only streamed [s]
+#: recordings up to this long are kept in memory (for plots); longer ones are only streamed (an
+#: array is kept whatever its length: it is in memory already) [s]
 KEEP_S = 120.0
 _DEFAULT = DetectorSettings()
 #: the outcomes of an analysis (:attr:`Analysis.status`)
