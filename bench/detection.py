@@ -7,7 +7,7 @@
    minute, every 10 s (12 impacts rendered a drop, 8 of them before the chatter: 240 and 1,440
    timed) and a lifting run's hit every 0.45 s (4,000); one segment rendered and written again and again to a temporary
    folder - each analysed in a fresh process: wall time and peak memory (VmHWM of that process),
-   against a 300 MB budget.
+   against a 300 MB budget, and the part of it that the imports alone take (VmRSS before the analysis).
 2b. Calibration: the detector's confidence against its timing error on the synthesized cases of
    :mod:`lifter_lib.sound.calibration` (every rate, depth and lossy codec): per confidence band,
    the share within 0.5 ms, and the threshold chosen from it.
@@ -155,12 +155,14 @@ def thirty_minutes(segment_s: float, kind: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "half_hour.wav"
         n_true = write_half_hour(path, segment_s, kind)
-        code = ("import json, time; from lifter_lib import sound as A\n"
+        code = ("import json, time; from lifter_lib import sound as A; import scipy.signal, soundfile\n"
+                "base = int(next(l.split()[1] for l in open('/proc/self/status') if l.startswith('VmRSS:')))\n"
                 "t0 = time.perf_counter()\n"
                 f"a = A.analyze({str(path)!r})\n"
                 "dt = time.perf_counter() - t0\n"
                 "hwm = int(next(l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM:')))\n"
-                "print(json.dumps({'seconds': dt, 'impacts': len(a.impacts), 'status': a.status, 'peak_kb': hwm}))")
+                "print(json.dumps({'seconds': dt, 'impacts': len(a.impacts), 'status': a.status, 'peak_kb': hwm,"
+                " 'base_kb': base}))")
         env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
         p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900, env=env)
         if p.returncode != 0:
@@ -168,7 +170,7 @@ def thirty_minutes(segment_s: float, kind: str) -> dict:
         d = json.loads(p.stdout)
         d["file_mb"] = path.stat().st_size / 1e6
         d["true_impacts"] = n_true
-    d["peak_mb"] = d.pop("peak_kb") * 1024 / 1e6
+    d["peak_mb"], d["imports_mb"] = d.pop("peak_kb") * 1024 / 1e6, d.pop("base_kb") * 1024 / 1e6
     return d
 
 
@@ -237,7 +239,8 @@ def main() -> int:
             A.analyze(wav)  # read the file, detect, estimate e
             full.append(time.process_time() - t0)
     spm = min(full)
-    print(f"speed: 60 s of 48 kHz audio (16-bit WAV) read and analysed in {spm:.4f} s of CPU, best of 5 "
+    print(f"speed: 60 s of 48 kHz audio (16-bit WAV) read and analysed in {spm:.4f} s of CPU, best of 5 (median "
+          f"{np.median(full):.4f} s) "
           f"(target 0.1 s -> {spm / 0.1:.2f} of the budget; goal 0.05 s); detection alone on the samples in "
           f"memory {mem:.4f} s")
     m60 = A.match_impacts(imp.times, np.concatenate([resolvable(t1) + 2.0 * i for i in range(30)]), 0.003)
@@ -252,7 +255,8 @@ def main() -> int:
         longs.append(d)
         print(f"30 minutes of 48 kHz audio (16-bit WAV, {d['file_mb']:.0f} MB), {label}: {d['impacts']} impacts "
               f"found of {d['true_impacts']} rendered ({d['status']}), analysed in {d['seconds']:.1f} s, peak memory "
-              f"{d['peak_mb']:.0f} MB (budget 300 MB -> {d['peak_mb'] / 300:.2f} of it)")
+              f"{d['peak_mb']:.0f} MB (budget 300 MB -> {d['peak_mb'] / 300:.2f} of it; {d['imports_mb']:.0f} MB of it "
+              "is the interpreter with numpy, scipy.signal and soundfile loaded)")
     print()
     cal = calibration_table()
     print()
@@ -326,7 +330,7 @@ def main() -> int:
         "librosa_version": None if lib is None else lib.version,
         "speed_ratio_to_target": spm / 0.1,
         "onset_error_ratio_to_target": ours / 0.1,
-        "thirty_minutes": [{k: d[k] for k in ("density", "impacts", "seconds", "peak_mb")} for d in longs],
+        "thirty_minutes": [{k: d[k] for k in ("density", "impacts", "seconds", "peak_mb", "imports_mb")} for d in longs],
         "thirty_minutes_peak_memory_mb": max(d["peak_mb"] for d in longs),
         "thirty_minutes_memory_ratio_to_budget": max(d["peak_mb"] for d in longs) / 300,
         "calibration": cal,
