@@ -299,25 +299,29 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     dt = hop / sample_rate
     e = env.energy
     nl = max(2, int(round(0.004 / dt)))
-    c = np.zeros(e.size + 1)
-    np.cumsum(e, out=c[1:])
-    raw = _energy_before(c, env.floor, nl, 2)
+    c, step = np.zeros(e.size + 1), 1 << 18
+    for i in range(0, e.size, step):  # in chunks, each on from the sum so far: the same sums, no float64 copy of e
+        np.cumsum(np.concatenate([c[i: i + 1], e[i: i + step]]), out=c[i: i + step + 1])
+    faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
+                          10 ** (settings.jump_db / 20))
     # Early in the file, the sound starting after (near) silence - a codec's priming samples, a
     # recorder starting - steps out of a stretch well below the noise floor (by 5 dB: four
     # milliseconds of real noise are never that quiet): not an impact. Only in the first 0.1 s,
     # so that a recording with a noise gate keeps its later impacts.
     n_early = int(np.ceil((quiet_lead + 0.1 * sample_rate) / hop))
-    early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
-    faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
-                          10 ** (settings.jump_db / 20))
-    del c  # (float64, the largest array here: not needed from here on)
-    np.maximum(raw, env.floor, out=raw)
-    raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
-    np.maximum(raw, env.threshold, out=raw)  # ... and the threshold: this frame or the next must exceed both
-    cand = e > raw
-    cand[:-1] |= e[1:] > raw[:-1]
-    del raw
-    cand[:n_early] &= early_ok
+    cand = np.empty(e.size, bool)
+    for i in range(0, e.size, step):  # in chunks of frames: no whole-file float64 array of levels
+        j, lo = min(e.size, i + step), max(0, i - nl - 2)  # (from ``lo``: the 4 ms before frame i)
+        raw = _energy_before(c[lo: j + 1], env.floor[lo: j], nl, 2)[i - lo:]
+        early_ok = raw[: max(0, n_early - i)] >= 0.3 * env.floor[i: min(n_early, j)]
+        np.maximum(raw, env.floor[i: j], out=raw)
+        raw *= 10 ** (settings.jump_db / 10)  # now the level a sudden rise must exceed
+        np.maximum(raw, env.threshold[i: j], out=raw)  # ... and the threshold: this frame or the next must exceed both
+        nxt = e[i + 1: j + 1]
+        cand[i: j] = e[i: j] > raw
+        cand[i: i + nxt.size] |= nxt > raw[: nxt.size]
+        cand[i: i + early_ok.size] &= early_ok
+    del c, raw
     faint[:n_early] = False  # a faint burst in a file's first 0.1 s: its start-up, not a bounce
     guard = (quiet_lead + settings.start_guard_s * sample_rate) / hop
     hold = settings.hold_off_s / dt
