@@ -14,6 +14,7 @@ on (:func:`sound_span`: not a codec's priming or padding) is an impact looked fo
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -149,6 +150,7 @@ class Envelope:
         return (np.arange(self.energy.size) + 0.5) * self.frame_s
 
 
+@functools.lru_cache
 def _band_sos(sample_rate: float, low_hz: float, high_hz: float):
     """Second-order sections of the detector's Butterworth band-pass (high edge <= 0.45 fs)."""
     from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
@@ -172,15 +174,13 @@ class EnvelopeBuilder:
         self.n_channels, self.n = n_channels, 0
         self.zi = None
         self.rest = np.zeros((0, n_channels))
-        # the energy is written into one array, sized from the expected length (``frames``
-        # samples) and grown if need be: no list of parts to join (twice the memory) at the end
-        self.buf = np.empty((max(16, (frames or 0) // self.hop + 2), n_channels))
+        # the energy is written into one float32 array (half the memory; the candidates need no
+        # more digits), sized from the expected length (``frames`` samples) and grown if need be
+        self.buf = np.empty((max(16, (frames or 0) // self.hop + 2), n_channels), dtype=np.float32)
         self.m = 0
         self.first = None
         self.quiet_lead = np.zeros(n_channels, dtype=np.int64)
         self.settled = np.zeros(n_channels, dtype=bool)
-        self.lo = np.full(n_channels, np.inf)
-        self.hi = np.full(n_channels, -np.inf)
 
     def add(self, block: np.ndarray) -> None:
         """Feed the next block (float64, ``(n, channels)``)."""
@@ -198,8 +198,6 @@ class EnvelopeBuilder:
                 self.settled[c] = True
             else:
                 self.quiet_lead[c] = self.n + block.shape[0]
-        self.lo = np.minimum(self.lo, block.min(axis=0))
-        self.hi = np.maximum(self.hi, block.max(axis=0))
         if self.n_channels == 1:  # one channel: a 1-D filter is faster
             y, zi = sps.lfilter(*self.ba, block[:, 0], zi=self.zi[:, 0])
             y, self.zi = y[:, None], zi[:, None]
@@ -209,7 +207,7 @@ class EnvelopeBuilder:
         m = y2.shape[0] // self.hop
         if m:
             if self.m + m > self.buf.shape[0]:
-                grown = np.empty((max(2 * self.buf.shape[0], self.m + m), self.n_channels))
+                grown = np.empty((max(2 * self.buf.shape[0], self.m + m), self.n_channels), self.buf.dtype)
                 grown[: self.m] = self.buf[: self.m]
                 self.buf = grown
             f = y2[: m * self.hop].reshape(m, self.hop, self.n_channels)
@@ -329,23 +327,27 @@ def candidate_frames(env: Envelope, sample_rate: int, settings: DetectorSettings
     first, stop = span
     e = env.energy
     nl = max(2, int(round(0.004 / dt)))
-    c = np.zeros(e.size + 1)
-    np.cumsum(e, out=c[1:])
-    raw = _energy_before(c, env.floor, nl, 2)
+    c, step = np.zeros(e.size + 1), 1 << 18
+    for i in range(0, e.size, step):  # in chunks, each on from the sum so far: the same sums, no float64 copy of e
+        np.cumsum(np.concatenate([c[i: i + 1], e[i: i + step]]), out=c[i: i + step + 1])
+    faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
+                          np.power(10.0, settings.jump_db / 20))
     # Early in the sound, a burst out of a stretch well below the noise floor is its start-up, not an
     # impact (only in its first 0.1 s, so that a recording with a noise gate keeps its later impacts)
     n_early = int(np.ceil(first + 0.1 / dt))
-    early_ok = raw[:n_early] >= 0.3 * env.floor[:n_early]
-    faint = _faint_frames(c, nl, max(4, int(round(settings.noise_window_s / dt))), FAINT_Z * settings.threshold_db,
-                          np.power(10.0, settings.jump_db / 20))
-    np.maximum(raw, env.floor, out=raw)
-    raw *= np.power(10.0, settings.jump_db / 10)  # now the level a sudden rise must exceed
-    after = e.copy()  # this frame and the next
-    np.maximum(after[:-1], e[1:], out=after[:-1])
-    cand = after > env.threshold
-    cand &= after > raw
-    del after, raw, c
-    cand[:n_early] &= early_ok
+    cand = np.empty(e.size, bool)
+    for i in range(0, e.size, step):  # in chunks of frames: no whole-file float64 array of levels
+        j, lo = min(e.size, i + step), max(0, i - nl - 2)  # (from ``lo``: the 4 ms before frame i)
+        raw = _energy_before(c[lo: j + 1], env.floor[lo: j], nl, 2)[i - lo:]
+        early_ok = raw[: max(0, n_early - i)] >= 0.3 * env.floor[i: min(n_early, j)]
+        np.maximum(raw, env.floor[i: j], out=raw)
+        raw *= np.power(10.0, settings.jump_db / 10)  # now the level a sudden rise must exceed
+        np.maximum(raw, env.threshold[i: j], out=raw)  # ... and the threshold: this frame or the next must exceed both
+        nxt = e[i + 1: j + 1]
+        cand[i: j] = e[i: j] > raw
+        cand[i: i + nxt.size] |= nxt > raw[: nxt.size]
+        cand[i: i + early_ok.size] &= early_ok
+    del c, raw
     faint[:n_early] = False  # a faint burst in a file's first 0.1 s: its start-up, not a bounce
     cand[stop:] = faint[stop:] = False
     hold = settings.hold_off_s / dt
@@ -362,7 +364,7 @@ def _accept(cand, guard, e, ext, at_peak: bool, hold, before, blocked, accepted)
     """Runs of ``cand`` from frame ``guard`` on, loudest (in ``e``, over the run and ``ext`` frames on)
     first, each blocking ``hold`` frames after it and ``before`` before it (a pre-echo is not a
     bounce); appends to ``accepted`` their first frames, or (``at_peak``) their loudest."""
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], cand.view(np.int8), [0]])))
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], cand, [False]]).view(np.int8)))  # (int8, not int64)
     starts, stops = edges[::2], np.minimum(edges[1::2] - 1 + ext, e.size)
     keep = starts >= guard
     starts, stops = starts[keep], stops[keep]
