@@ -289,12 +289,13 @@ class Ball:
 
         Returns
         -------
-        t_up, H : ndarray
+        t_up, H : float or ndarray
             Time to the apex [s] and its height above the launch [m] (the drop test, Chapter 4).
         """
-        v0 = np.asarray(v0, dtype=float)
+        if type(v0) is not float:
+            v0 = np.asarray(v0, dtype=float)
         if self._plain:
-            return v0 / self.g, v0**2 / (2 * self.g)
+            return v0 / self.g, v0 * v0 / (2 * self.g)
         vt = self.terminal_speed
         return (vt / self.g) * np.arctan(v0 / vt), vt**2 / (2 * self.g) * np.log1p((v0 / vt) ** 2)
 

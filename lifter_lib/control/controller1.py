@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 from .._num import clip, floor, maximum, nonfinite, rint, where
@@ -102,8 +102,8 @@ class Controller1Params:
 
 def _require_finite_fields(obj) -> None:
     """Refuse a dataclass whose fields are not all finite numbers (naming the field)."""
-    for f in fields(obj):
-        require_finite(f"{type(obj).__name__}.{f.name}", getattr(obj, f.name))
+    for name, value in vars(obj).items():
+        require_finite(f"{type(obj).__name__}.{name}", value)
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,8 @@ class Controller1State:
 
     def __post_init__(self):
         _require_finite_fields(self)
-        require(self.k >= 0 and self.k == int(self.k), f"Controller1State.k (hits so far) must be a whole number >= 0, got {self.k}")
+        if not (self.k >= 0 and self.k == int(self.k)):
+            raise LifterError(f"Controller1State.k (hits so far) must be a whole number >= 0, got {self.k}")
 
     @classmethod
     def at_release(cls, t_release: float, h_release: float) -> Controller1State:
@@ -345,8 +346,9 @@ def next_targets(state: Controller1State, meas: Measurement, params: Controller1
             f"come down to {p.Ypref:.4g} m (Eq. 11 has no root)", fail)
     f = {key: float(v) for key, v in out.items()}
     bad = [key for key, v in f.items() if not math.isfinite(v)]
-    require(not bad, f"Controller 1: the targets of the hit at t = {meas.t:.6g} s are not finite ({', '.join(bad)}): "
-                     "the gains, the sums or the measurement are too large")
+    if bad:
+        raise LifterError(f"Controller 1: the targets of the hit at t = {meas.t:.6g} s are not finite "
+                          f"({', '.join(bad)}): the gains, the sums or the measurement are too large")
     targets = Targets(f["t_hit"], f["T_ref"], f["Y_ref"], f["V_ref"], f["M_ref"], f["Vm_ref"], f["V_bf"],
                       f["V_ba"], f["V_bf_next"], f["e_T"], f["e_y"])
     return targets, Controller1State(state.k + 1, f["t_last"], f["y_last"], f["sum_eT"], f["sum_ey"])

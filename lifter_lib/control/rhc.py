@@ -133,7 +133,8 @@ class Controller2:
     def start(self, t0: float, x0, yT: float, vT: float, t_final: float) -> None:
         """A new target (Eq. 4) ``(yT, vT)`` at ``t_final``; the first plan is made at ``t0`` from ``x0``."""
         T = t_final - t0
-        require(math.isfinite(T) and T > 0, f"target time must be after the start (t_final - t0 = {T:g} s)")
+        if not (math.isfinite(T) and T > 0):
+            raise LifterError(f"target time must be after the start (t_final - t0 = {T:g} s)")
         if self.scheme == "shrinking":
             dh, n = T / self.N, self.N
         elif self.scheme == "constant":

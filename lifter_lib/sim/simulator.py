@@ -7,6 +7,7 @@ the impact law (Eq. 12/13) uses the *real* restitution and Controller 1 the *nom
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field, fields
 
@@ -33,7 +34,7 @@ from ..errors import (
     require_int,
     require_positive,
 )
-from ..machine.linkage import Linkage, plate_motion, plate_state
+from ..machine.linkage import Linkage, plate_height, plate_motion, plate_state
 from ..machine.motor import Motor, propagate_crank
 from .stages import LostReason, _apply_hit, _hit_outcome, _sense_hit, plate_at
 
@@ -169,8 +170,10 @@ class LiftingSetup:
         -------
         float or ndarray
         """
-        i = np.searchsorted([t_from for t_from, _ in self.hr[1:]], t, side="left")
-        return np.array([h for _, h in self.hr])[i] if isinstance(t, np.ndarray) else self.hr[int(i)][1]
+        switches = [t_from for t_from, _ in self.hr[1:]]
+        if isinstance(t, np.ndarray):
+            return np.array([h for _, h in self.hr])[np.searchsorted(switches, t, side="left")]
+        return self.hr[bisect.bisect_left(switches, t)][1]
 
 
 @dataclass(frozen=True)
@@ -435,30 +438,30 @@ class _Run:
         """Every sample: the held input, the motor step, and the hits where the ball can be hit."""
         ts, n = self.ts, int(round(self.s.duration / self.ts))
         A00, A01, A10, A11, B0, B1 = self.step
-        TH, OM, U = [], [], []
+        X, U = [], []  # the crank's (angle, speed) at each sample, the inputs
         th, om, k = self.th, self.om, 0
         while k < n and not self.code:
             self._k = k
             inputs = self._inputs(k, th, om, n - k)
-            t_up, t_down = self.t_up, self.t_down
+            t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
             for u in inputs:
                 t0 = k * ts
-                TH.append(th)
-                OM.append(om)
+                X.append((th, om))
                 k += 1
-                if self.stuck or not (t_up < t0 and t0 + ts < t_down):
+                if stuck or not (t_up < t0 and t0 + ts < t_down):
                     self.th, self.om = th, om
                     self._sample(t0, t0 + ts, u)
                     if self.code:
                         break
-                    t_up, t_down = self.t_up, self.t_down
+                    t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
                     if self.new_plan:  # Controller 1 set targets: Controller 2 plans from the next sample
                         self.new_plan = False
                         th, om = A00 * th + A01 * om + B0 * u, A10 * th + A11 * om + B1 * u
                         break
                 th, om = A00 * th + A01 * om + B0 * u, A10 * th + A11 * om + B1 * u
-            U.extend(inputs[: len(TH) - len(U)])
-        return self._result(np.arange(len(TH)) * ts, np.array(TH), np.array(OM), np.array(U))
+            U.extend(inputs[: len(X) - len(U)])
+        TH, OM = np.array(X).reshape(-1, 2).T.copy()
+        return self._result(np.arange(len(X)) * ts, TH, OM, np.array(U))
 
     def _sample(self, t0: float, te: float, u: float) -> None:
         """Every hit in the sample ``[t0, te]``, in order."""
@@ -553,10 +556,13 @@ class _Run:
         except LifterError as exc:
             self._lose(tc, LostReason.BAD_TARGETS, f"Controller 1 refused the hit: {exc}")
             return nan3
-        tg, state = _targets_of(out)
-        if not all(math.isfinite(float(getattr(tg, name))) for name in _TARGET_FIELDS):
-            self._lose(tc, LostReason.BAD_TARGETS)
-            return nan3
+        if self.controller1 is next_targets:  # finite floats (it raises otherwise)
+            tg, state = out
+        else:
+            tg, state = _targets_of(out)
+            if not all(math.isfinite(float(getattr(tg, name))) for name in _TARGET_FIELDS):
+                self._lose(tc, LostReason.BAD_TARGETS)
+                return nan3
         self.c1state = state
         if tg.t_hit <= te + self.ts:
             self._lose(tc, LostReason.EARLY)
@@ -572,7 +578,7 @@ class _Run:
         table = np.array(self.rows, dtype=float).reshape(-1, len(_COLUMNS))
         colls = Collisions(*table.T.copy())
         if self.own_plate is None:
-            plate = plate_motion(TH, 0.0, 0.0, *self.dims)[0] - self.y_min
+            plate = plate_height(TH, *self.dims) - self.y_min
         else:
             plate = np.array([self.own_plate(th, 0.0)[0] for th in TH])
         ball = _heights(t, self.segments, self.ball)

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from .._num import maximum
 from ..machine.linkage import plate_state
 from ..machine.motor import propagate_crank
 
@@ -83,7 +84,7 @@ def plate_at(theta0, omega0, u, tau, a, alpha, dims, y_min):
 def _apply_hit(v_plate, v_ball, y_hit, e, mass_ratio, ball, impact):
     """The launch speed (the impact law with the *real* e), the apex that follows and its delay."""
     v_out = impact(v_plate, v_ball, e, mass_ratio)
-    t_up, rise = ball.rise(np.maximum(v_out, 0.0))
+    t_up, rise = ball.rise(maximum(v_out, 0.0))
     if isinstance(v_out, np.ndarray):  # the batched simulator
         return v_out, y_hit + rise, t_up
     return v_out, y_hit + float(rise), float(t_up)
