@@ -103,7 +103,8 @@ class Controller1Params:
 def _require_finite_fields(obj) -> None:
     """Refuse a dataclass whose fields are not all finite numbers (naming the field)."""
     for name, value in vars(obj).items():
-        require_finite(f"{type(obj).__name__}.{name}", value)
+        if type(value) is not float or not math.isfinite(value):  # the full check, and its message
+            require_finite(f"{type(obj).__name__}.{name}", value)
 
 
 @dataclass(frozen=True)

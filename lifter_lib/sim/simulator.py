@@ -437,8 +437,8 @@ class _Run:
     def run(self) -> SimResult:
         """Every sample: the held input, the motor step, and the hits where the ball can be hit."""
         ts, n = self.ts, int(round(self.s.duration / self.ts))
-        A00, A01, A10, A11, B0, B1 = self.step
-        X, U = [], []  # the crank's (angle, speed) at each sample, the inputs
+        _, A01, _, A11, B0, B1 = self.step  # Ad = [[1, A01], [0, A11]] (zoh_matrices)
+        TH, OM, U = [], [], []
         th, om, k = self.th, self.om, 0
         while k < n and not self.code:
             self._k = k
@@ -446,7 +446,8 @@ class _Run:
             t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
             for u in inputs:
                 t0 = k * ts
-                X.append((th, om))
+                TH.append(th)
+                OM.append(om)
                 k += 1
                 if stuck or not (t_up < t0 and t0 + ts < t_down):
                     self.th, self.om = th, om
@@ -456,12 +457,12 @@ class _Run:
                     t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
                     if self.new_plan:  # Controller 1 set targets: Controller 2 plans from the next sample
                         self.new_plan = False
-                        th, om = A00 * th + A01 * om + B0 * u, A10 * th + A11 * om + B1 * u
+                        th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
                         break
-                th, om = A00 * th + A01 * om + B0 * u, A10 * th + A11 * om + B1 * u
-            U.extend(inputs[: len(X) - len(U)])
-        TH, OM = np.array(X).reshape(-1, 2).T.copy()
-        return self._result(np.arange(len(X)) * ts, TH, OM, np.array(U))
+                th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
+            U.extend(inputs[: len(TH) - len(U)])
+        TH, OM, U = (np.fromiter(x, float, len(x)) for x in (TH, OM, U))
+        return self._result(np.arange(len(TH)) * ts, TH, OM, U)
 
     def _sample(self, t0: float, te: float, u: float) -> None:
         """Every hit in the sample ``[t0, te]``, in order."""
