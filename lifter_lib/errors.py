@@ -39,8 +39,7 @@ def _show(value) -> str:
 
 def _is_real(value) -> bool:
     """True for an int or float (Python or numpy), not a bool."""
-    return type(value) is float or (isinstance(value, (int, float, np.integer, np.floating))
-                                    and not isinstance(value, (bool, np.bool_)))
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
 
 
 def require_finite(name: str, value) -> float:
