@@ -185,21 +185,16 @@ class Controller2:
         C1, C2, tp = self._plan
         return held_input(C1, C2, self.a_model, t - tp, self.ts, self.hold)
 
-    def inputs(self, k: int, x, n_max: int) -> list[float]:
-        """The held inputs [V] of samples ``k, k + 1, ...`` up to the next update instant (1 to
-        ``n_max`` values), for the state ``x`` measured at sample ``k``."""
-        t = k * self.ts
-        if not self._update(t, x):
-            return [0.0] * n_max
+    def inputs(self, times: np.ndarray, x) -> list[float]:
+        """The held inputs [V] of the sample instants ``times`` (increasing) up to the next update
+        instant (1 to ``len(times)`` values), for the state ``x`` measured at ``times[0]``."""
+        if not self._update(float(times[0]), x):
+            return [0.0] * len(times)
         t0, _, _, tf, dh, n = self._target
         t_next = tf if self._done >= n else min(tf, t0 + self._done * dh)
-        m = min(n_max, max(1, math.ceil((t_next - _EPS - t) / self.ts)))
-        while m > 1 and (k + m - 1) * self.ts >= t_next - _EPS:
-            m -= 1
-        while m < n_max and (k + m) * self.ts < t_next - _EPS:
-            m += 1
+        m = max(1, int(np.searchsorted(times, t_next - _EPS)))  # the instants before the next update
         C1, C2, tp = self._plan
-        return held_input(C1, C2, self.a_model, np.arange(k, k + m) * self.ts - tp, self.ts, self.hold).tolist()
+        return held_input(C1, C2, self.a_model, times[:m] - tp, self.ts, self.hold).tolist()
 
 
 def controller2(t0, x0, yT, vT, t_final, *, N=4, a_model=1.0, ts=0.005, hold="mid"):

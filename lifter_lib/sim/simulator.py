@@ -398,7 +398,7 @@ class _Run:
         if self.open_control:
             inputs = [self.u_open] * n_left
         elif self.own_ctrl2 is None:
-            inputs = self.ctrl2.inputs(k, (th, om), n_left)
+            inputs = self.ctrl2.inputs(self.times[k:], (th, om))
         else:
             inputs = [self._own_input(th, om)]
         m = self.u_max
@@ -437,6 +437,7 @@ class _Run:
     def run(self) -> SimResult:
         """Every sample: the held input, the motor step, and the hits where the ball can be hit."""
         ts, n = self.ts, int(round(self.s.duration / self.ts))
+        self.times = np.arange(n) * ts  # the sample instants
         _, A01, _, A11, B0, B1 = self.step  # Ad = [[1, A01], [0, A11]] (zoh_matrices)
         TH, OM, U = [], [], []
         th, om, k = self.th, self.om, 0
@@ -462,7 +463,7 @@ class _Run:
                 th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
             U.extend(inputs[: len(TH) - len(U)])
         TH, OM, U = (np.fromiter(x, float, len(x)) for x in (TH, OM, U))
-        return self._result(np.arange(len(TH)) * ts, TH, OM, U)
+        return self._result(self.times[: len(TH)], TH, OM, U)
 
     def _sample(self, t0: float, te: float, u: float) -> None:
         """Every hit in the sample ``[t0, te]``, in order."""
