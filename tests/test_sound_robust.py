@@ -71,6 +71,17 @@ def test_an_aac_file_starts_and_ends_without_a_burst(sr):
         assert len(a.impacts) == t.size and np.abs(err).max() < 5e-3, (dc, np.round(a.impacts.times, 4))
 
 
+@pytest.mark.parametrize("sr", [22_050, 44_100])
+def test_an_mp2_file_whose_frame_count_is_an_estimate_is_read_to_its_end(sr):
+    """libsndfile counts an MPEG stream's frames from its length; decoded, it may give a frame's worth
+    fewer. That is not a truncated file: it is read to its end and gives e (synthesized drop, 0.65)."""
+    from lifter_lib.sound import calibration as C
+
+    x, t = drop(sr)
+    a = A.analyze(C.encode(x, sr, "mp2")[0], name="phone.mp2")
+    assert a.restitution is not None and abs(a.restitution.estimate - 0.65) < 0.01, a.restitution
+
+
 @pytest.mark.parametrize("lead_ms", [15, 30, 60])
 def test_an_impact_soon_after_the_start_is_found(lead_ms):
     x, t = drop(SR, lead=0.0)

@@ -28,7 +28,7 @@ BLOCK = 1 << 18           #: samples per block when a source is read in blocks (
 MAX_SAMPLE = 1e6
 
 #: codecs whose decoded output may be shifted by a priming delay (times shift, intervals do not)
-LOSSY_CODECS = ("aac", "mp3", "mp3float", "opus", "libopus", "vorbis", "libvorbis", "MPEG_LAYER_III",
+LOSSY_CODECS = ("aac", "mp3", "mp3float", "opus", "libopus", "vorbis", "libvorbis", "MPEG_LAYER_III", "MPEG_LAYER_II", "MPEG_LAYER_I",
                 "OPUS", "VORBIS", "mp2", "ac3", "amr_nb", "amr_wb")
 
 #: step between adjacent sample values (full scale 1) of the integer encodings (mu-law and A-law:
@@ -156,7 +156,7 @@ class _SoundfileSource(AudioSource):
                     yield b if scale is None else b * scale
         except (sf.LibsndfileError, RuntimeError) as exc:
             raise LifterError(f"{self.name} could not be decoded after {got} frames ({_short_error(exc)})") from None
-        if self.frames > 0 and got < self.frames:
+        if self.frames > 0 and got < self.frames and not self.lossy:  # a lossy stream's count is an estimate
             raise LifterError(f"{self.name} is truncated: {got} of {self.frames} frames could be read")
 
 
