@@ -155,6 +155,40 @@ def test_live_png_decodes_to_the_rendered_pixels():
     assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), live.render())
 
 
+def test_png_strips_reused_only_where_the_pixels_did_not_change():
+    import io
+    import struct
+    import zlib
+
+    from PIL import Image
+
+    from lifter_lib.plots.live import png_of
+
+    def idat(png):  # the zlib stream of the image, its CRCs checked
+        pos, out = 8, b""
+        while pos < len(png):
+            (n,), kind = struct.unpack(">I", png[pos:pos + 4]), png[pos + 4:pos + 8]
+            data = png[pos + 8:pos + 8 + n]
+            assert struct.unpack(">I", png[pos + 8 + n:pos + 12 + n])[0] == zlib.crc32(kind + data)
+            out += data if kind == b"IDAT" else b""
+            pos += 12 + n
+        return out
+
+    rgba = np.random.default_rng(7).integers(0, 256, (41, 9, 4), dtype=np.uint8)  # 16 + 16 + 9 rows
+    strips: dict = {}
+    for changed_row in (None, 20, 40):
+        if changed_row is not None:
+            rgba[changed_row, 3] ^= 1
+        before = {i: part for i, (_, part) in strips.items()}
+        png = png_of(rgba, strips)
+        rows = np.frombuffer(zlib.decompress(idat(png)), np.uint8).reshape(41, 1 + 4 * 9)  # Adler-32 checked
+        assert np.array_equal(rows[:, 1:].reshape(rgba.shape), rgba) and not rows[:, 0].any()
+        assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), rgba)
+        again = {i for i, (_, part) in strips.items() if part is before.get(i)}
+        assert again == ({0, 16, 32} - {16 * (changed_row // 16)} if changed_row is not None else set())
+    assert png_of(rgba) == png  # without a cache: the same bytes
+
+
 class _LineView(View):
     def __init__(self, fig):
         super().__init__(fig)
@@ -188,6 +222,30 @@ def test_live_figure_blits_until_the_limits_change():
     fresh.update(0.9)
     assert fresh.ax.get_ylim() == view.ax.get_ylim()
     assert np.array_equal(LiveFigure(fresh).render(), live.render())
+
+
+def test_live_figure_keeps_the_unchanged_first_artists_and_draws_the_same_pixels():
+    from lifter_lib.plots.machine import MechanismView
+    from lifter_lib.widgets.machine import _mechanism_state
+
+    app = machine.mechanism_app()
+    view, live = app.view, app.live
+    curves = view.dynamic.index(view.crank)  # what only the rod changes is tracked first
+    states = [(-28.0, 0.2)]
+    # new angles, a rod that keeps the limits, one that changes them, and angles again
+    for th, L2 in ((-27.0, 0.2), (-26.0, 0.2), (-26.0, 0.205), (-25.0, 0.205), (-24.0, 0.205), (-24.0, 0.3),
+                   (100.0, 0.3), (101.0, 0.3)):
+        new_rod = L2 != states[-1][1]
+        app.controls["theta_deg"].value, app.controls["L2"].value = th, L2
+        states.append((th, L2))
+        assert not any(a.stale for a in view.dynamic)
+        assert new_rod or live._layer[0] == curves, (th, L2)  # a new angle alone: the curves are not drawn
+        fresh = LiveFigure(MechanismView(new_figure((10, 4.2))))  # live: the caption is not drawn
+        for state in states:
+            fresh.view.update(_mechanism_state(*state))
+        assert np.array_equal(fresh.render(), live.render()), (th, L2)
+    assert live.full_draws < len(states)
+    plt.close("all")
 
 
 def test_live_app_messages_and_merged_moves():

@@ -22,24 +22,38 @@ def new_figure(figsize=(8.0, 3.6), dpi: float = 100) -> Figure:
     return fig
 
 
-def png_of(rgba: np.ndarray) -> bytes:
+def png_of(rgba: np.ndarray, strips: dict | None = None) -> bytes:
     """Encode RGBA pixels (``canvas.buffer_rgba()``) as PNG.
 
     Every row keeps PNG filter type 0 (none) and zlib runs at level 1. Pillow tries all five row
     filters on every row; for flat-coloured plots that costs about twice the time and gains
     nothing in size, and the encoding is most of a slider move's time in the kernel.
+
+    The rows are compressed in strips of 16, each a deflate stream of its own ended by a sync
+    flush, joined into one zlib stream. ``strips`` (a dict kept from one frame to the next of the
+    same figure) holds each strip's rows and bytes: a strip whose pixels did not change is not
+    compressed again.
     """
     h, w = rgba.shape[:2]
     rows = np.empty((h, 1 + 4 * w), np.uint8)
     rows[:, 0] = 0  # each row starts with its filter type: none
     rows[:, 1:] = rgba.reshape(h, 4 * w)
+    strips = {} if strips is None else strips
+    parts = []
+    for i in range(0, h, 16):
+        raw = rows[i:i + 16].tobytes()
+        if strips.get(i, (None,))[0] != raw:
+            z = zlib.compressobj(1, zlib.DEFLATED, -15)  # raw deflate: no header of its own
+            strips[i] = (raw, z.compress(raw) + z.flush(zlib.Z_SYNC_FLUSH))
+        parts.append(strips[i][1])
+    # zlib header (deflate, fastest), the strips, an empty last block, the Adler-32 of all rows
+    idat = b"\x78\x01" + b"".join(parts) + b"\x03\x00" + struct.pack(">I", zlib.adler32(rows))
 
     def chunk(kind: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
     header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)  # 8-bit RGBA, no interlace
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows, 1))
-            + chunk(b"IEND", b""))
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", idat) + chunk(b"IEND", b"")
 
 
 def _nice_limits(lo: float, hi: float, margin: float) -> tuple[float, float]:
@@ -135,16 +149,24 @@ class LiveFigure:
         self._background = None
         self._overlay_regions: list = []
         self._key = None
+        self._layer = None  # (n, pixels after the first n dynamic artists)
         self.full_draws = 0
         self.blits = 0
+        self.strips: dict = {}  # the last PNG's compressed strips (:func:`png_of`)
 
     def _layout_key(self):
         return tuple((ax.get_xlim(), ax.get_ylim(), ax.get_position().bounds, ax.get_visible())
                      for ax in self.fig.axes)
 
     def render(self) -> np.ndarray:
-        """Draw the figure (whole, or only its dynamic artists) and return its RGBA pixels."""
-        canvas = self.fig.canvas
+        """Draw the figure (whole, or only its dynamic artists) and return its RGBA pixels.
+
+        A redraw starts from the background, or from a copy taken after the first dynamic artists
+        if none of them has changed since (matplotlib marks a changed artist stale): a view that
+        tracks its slowly changing artists first and leaves them alone redraws only the others.
+        """
+        canvas, dynamic = self.fig.canvas, self.view.dynamic
+        steady = next((i for i, a in enumerate(dynamic) if a.stale), len(dynamic))
         if self._background is None or self._layout_key() != self._key:
             canvas.draw()  # animated (dynamic) artists are left out
             self._background = canvas.copy_from_bbox(self.fig.bbox)
@@ -153,17 +175,28 @@ class LiveFigure:
                                      for a in self.view.overlays if a.get_visible()]
             self._key = self._layout_key()  # after the draw: fixed-aspect axes settle their box in it
             self.full_draws += 1
+            self._layer, start = None, 0
         else:
-            canvas.restore_region(self._background)
+            if self._layer is not None and self._layer[0] > steady:
+                self._layer = None  # one of the artists in the copy has changed
+            start, region = self._layer or (0, self._background)
+            canvas.restore_region(region)
             self.blits += 1
-        for a in self.view.dynamic:
-            if a.get_visible():
-                (a.axes or self.fig).draw_artist(a)
+        self._draw(dynamic[start:steady])
+        if steady > start:
+            self._layer = (steady, canvas.copy_from_bbox(self.fig.bbox))
+        self._draw(dynamic[steady:])
         for region in self._overlay_regions:
             canvas.restore_region(region)
         return np.asarray(canvas.buffer_rgba())
 
+    def _draw(self, artists) -> None:
+        for a in artists:
+            if a.get_visible():
+                (a.axes or self.fig).draw_artist(a)
+            a.stale = False  # drawn as it is now (patches do not say so themselves)
+
     def png(self) -> bytes:
         """:meth:`render`, encoded as PNG."""
-        return png_of(self.render())
+        return png_of(self.render(), self.strips)
 

@@ -119,7 +119,7 @@ class LiveApp(W.VBox):
         self.result = result
         pixels = self.live.render()
         t2 = time.perf_counter()
-        self.png = png_of(pixels)
+        self.png = png_of(pixels, self.live.strips)
         for key, ms in zip(("compute", "draw", "encode"), (t1 - t0, t2 - t1, time.perf_counter() - t2),
                            strict=True):
             self.timings_ms[key] = self.timings_ms[key][-99:] + [round(1000 * ms, 2)]
