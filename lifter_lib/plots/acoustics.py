@@ -66,11 +66,12 @@ class DetectorView(View):
         self.ax, self.ax_env = ax, ae = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [1, 1]})
         plot_signal(rec, None, truth=truth, ax=ax)
         ax.set_xlabel("")
+        # the energy and its floor first: the sliders leave them as they are, so they are drawn once
+        self.energy = self.track(ae.plot([], [], lw=0.6, color="0.3", label="energy")[0])
+        self.floor = self.track(ae.plot([], [], lw=0.8, color="C2", label="noise floor")[0])
         self.detected = self.track(ax.vlines([], 0, 1, transform=ax.get_xaxis_transform(), colors="tab:red",
                                              linestyles="--", lw=0.8, label="detected onset"))
         self.on_top(ax.legend(loc="upper right", fontsize=8))
-        self.energy = self.track(ae.plot([], [], lw=0.6, color="0.3", label="energy")[0])
-        self.floor = self.track(ae.plot([], [], lw=0.8, color="C2", label="noise floor")[0])
         self.threshold = self.track(ae.plot([], [], "--", lw=1.0, color="C3", label="threshold")[0])
         self.onsets = self.track(ae.vlines([], 0, 1, transform=ae.get_xaxis_transform(), colors="tab:red",
                                            linestyles="--", lw=0.8))
@@ -87,7 +88,7 @@ class DetectorView(View):
         self.hold.set_segments([[(t, 0.96), (t + result["hold_off_s"], 0.96)] for t in imp.times])
         db = [10 * np.log10(np.maximum(v, 1e-20)) for v in (env.energy, env.floor, env.threshold)]
         for line, y in zip((self.energy, self.floor, self.threshold), db, strict=True):
-            line.set_data(env.times, y)
+            self.set_data(line, env.times, y)
         self.fit(self.ax_env, "y", *db)
         return self.caption("\n".join(result["lines"]), fontsize=8)
 

@@ -90,6 +90,13 @@ class View:
         self.dynamic.extend(artists)
         return artists[0] if artists else None
 
+    @staticmethod
+    def set_data(line, x, y) -> None:
+        """``line.set_data(x, y)`` unless it shows these values already (it then stays unchanged,
+        and a :class:`LiveFigure` need not draw it again)."""
+        if not (np.array_equal(line.get_xdata(), x) and np.array_equal(line.get_ydata(), y)):
+            line.set_data(x, y)
+
     def on_top(self, *artists):
         """Mark static ``artists`` (legends) to be drawn over the dynamic ones; return the first."""
         self.overlays.extend(artists)

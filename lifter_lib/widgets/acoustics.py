@@ -16,7 +16,7 @@ from .. import sound as A
 from ..errors import LifterError
 from ..plots.live import new_figure
 from ..sound.analysis import Analysis
-from ..sound.detection import Impacts, envelope
+from ..sound.detection import Impacts, envelope, envelope_from_energy
 from ..sound.loading import Recording
 from . import LiveApp, show, slider
 
@@ -207,12 +207,13 @@ def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
 
     truth = None if truth is None else np.asarray(truth, dtype=float)
     user, detect = detect is not None, detect or A.detect_impacts
+    energy = envelope(rec).energy  # the band energy per frame: the sliders do not change it
 
     def compute(threshold_db, hold_off_ms, jump_db):
         s = A.DetectorSettings(threshold_db=threshold_db, hold_off_s=hold_off_ms / 1000, jump_db=jump_db)
         imp = detect(rec, s)
-        return {"impacts": imp, "envelope": envelope(rec, s), "hold_off_s": s.hold_off_s,
-                "lines": _detector_lines(rec, imp, truth)}
+        return {"impacts": imp, "envelope": envelope_from_energy(energy, rec.sample_rate, rec.subtype, s),
+                "hold_off_s": s.hold_off_s, "lines": _detector_lines(rec, imp, truth)}
 
     controls = {
         "threshold_db": slider(12.0, 0.0, 60.0, 1.0, "threshold [dB]"),
