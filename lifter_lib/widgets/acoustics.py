@@ -208,12 +208,17 @@ def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
     truth = None if truth is None else np.asarray(truth, dtype=float)
     user, detect = detect is not None, detect or A.detect_impacts
     energy = envelope(rec).energy  # the band energy per frame: the sliders do not change it
+    lines: dict = {}  # the last onsets' summary (a move that finds the same onsets has the same one)
 
     def compute(threshold_db, hold_off_ms, jump_db):
         s = A.DetectorSettings(threshold_db=threshold_db, hold_off_s=hold_off_ms / 1000, jump_db=jump_db)
         imp = detect(rec, s)
+        key = np.asarray(imp.times, dtype=float).tobytes()
+        if key not in lines:
+            lines.clear()
+            lines[key] = _detector_lines(rec, imp, truth)
         return {"impacts": imp, "envelope": envelope_from_energy(energy, rec.sample_rate, rec.subtype, s),
-                "hold_off_s": s.hold_off_s, "lines": _detector_lines(rec, imp, truth)}
+                "hold_off_s": s.hold_off_s, "lines": lines[key]}
 
     controls = {
         "threshold_db": slider(12.0, 0.0, 60.0, 1.0, "threshold [dB]"),
