@@ -39,6 +39,14 @@ def test_library_generator_is_the_default_path(library_run):
     assert np.allclose(mine.plate_height, library_run.plate_height, atol=1e-12)
 
 
+def test_a_plate_written_for_one_number_at_a_time_gives_the_same_trace(library_run):
+    def scalar_plate(theta, omega):
+        return tuple(float(x) for x in lib_plate(float(theta), float(omega)))
+
+    mine = simulate(SETUP, plate=scalar_plate)
+    assert np.allclose(mine.plate_height, library_run.plate_height, atol=1e-12)
+
+
 def test_generator_gets_the_measured_state_and_zero_after_it_returns():
     seen = []
 

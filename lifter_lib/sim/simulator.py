@@ -335,7 +335,7 @@ class _Run:
         self.om = float(s.crank_speed) if self.open_control else 0.0
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
-        self.own_ctrl2, self.own_plate = controller2, _student_part("plate", plate, 2)
+        self.own_ctrl2, self.own_plate, self.raw_plate = controller2, _student_part("plate", plate, 2), plate
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
         self.c1state = Controller1State.at_release(0.0, float(s.release_height))
         self.rows = []  # the collision table, one row per hit in the order of _COLUMNS
@@ -576,13 +576,25 @@ class _Run:
             self.new_plan = True
         return float(tg.t_hit), float(tg.Y_ref), float(tg.V_ref)
 
+    def _own_plate_trace(self, TH: np.ndarray) -> np.ndarray:
+        """The user's plate height at every sample: one call on the whole array when their function
+        takes arrays (plain numpy), else one checked call per sample."""
+        try:
+            with np.errstate(all="ignore"):
+                y = np.asarray(self.raw_plate(TH, np.zeros_like(TH))[0], dtype=float)
+            if y.shape == TH.shape and np.all(np.isfinite(y)):
+                return y
+        except Exception:  # a function written for one number at a time
+            pass
+        return np.array([self.own_plate(th, 0.0)[0] for th in TH])
+
     def _result(self, t, TH, OM, U) -> SimResult:
         table = np.array(self.rows, dtype=float).reshape(-1, len(_COLUMNS))
         colls = Collisions(*table.T.copy())
         if self.own_plate is None:
             plate = plate_height(TH, *self.dims) - self.y_min
         else:
-            plate = np.array([self.own_plate(th, 0.0)[0] for th in TH])
+            plate = self._own_plate_trace(TH)
         ball = _heights(t, self.segments, self.ball)
         for t_rest in self.rest_from:  # a resting ball rides the plate until its next flight
             nxt = [seg[0] for seg in self.segments if seg[0] > t_rest]
