@@ -37,20 +37,8 @@ CHAPTERS: list[tuple[str, str, str]] = [
 
 
 def navigation(notebook: str) -> str:
-    """The markdown navigation line ``previous | contents | next`` for ``notebook``.
+    """The markdown navigation line ``previous | contents | next`` for a chapter's file name.
 
-    Parameters
-    ----------
-    notebook : str
-        A chapter's file name (one of :data:`CHAPTERS`).
-
-    Returns
-    -------
-    str
-        The line ``previous | contents | next``.
-
-    Examples
-    --------
     >>> navigation("00-start-here.ipynb")
     '← (first chapter) | [Contents](00-start-here.ipynb) | [The lifting machine](01-the-lifting-machine.ipynb) →'
     """

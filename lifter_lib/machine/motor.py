@@ -48,23 +48,8 @@ def propagate_crank(theta0, omega0, u, t, a=1.0, alpha=0.3):
 
 
 def zoh_matrices(a=1.0, alpha=0.3, ts=0.005):
-    """The exact zero-order-hold discretisation of ``a / (s (s + alpha))`` (the second Eq. 9) over one sample.
-
-    Parameters
-    ----------
-    a, alpha, ts : float, optional
-        Motor gain [rad/(V s^2)], the plant's pole [1/s] and the sampling time [s] (paper: 5 ms).
-
-    Returns
-    -------
-    Ad : ndarray, shape (2, 2)
-        The state matrix.
-    Bd : ndarray, shape (2,)
-        The input vector.
-
-    Examples
-    --------
-    The nominal model ``a / s^2`` (``alpha = 0``) over one 5 ms sample is a double integrator:
+    """``(Ad, Bd)``: the exact zero-order-hold discretisation of ``a / (s (s + alpha))`` (the second
+    Eq. 9) over one sample ``ts`` [s]. With ``alpha = 0`` (``a / s^2``) it is a double integrator:
 
     >>> Ad, Bd = zoh_matrices(1.0, 0.0, 0.005)
     >>> Ad.tolist(), Bd.tolist()

@@ -63,29 +63,11 @@ STATE_NAMES = ("theta", "omega", "V_bf", "T", "sum_eT", "sum_ey")
 
 
 def bounce_map(x, setup: LoopSetup) -> np.ndarray:
-    """One bounce of the closed loop with an ideal Controller 2 (Eqs. 10-21 with Eqs. 6-8).
+    """The state ``x`` (:data:`STATE_NAMES`) at hit k+1 from hit k, with an ideal Controller 2
+    (Eqs. 10-21 with Eqs. 6-8): Controller 1 acts, the ball leaves by Eq. 13 with ``e_real``, the
+    crank follows the plan to (M_ref, Vm_ref) in T_ref and coasts; the next hit is the first zero of
+    ball - plate (a LifterError when there is none: the loop left its working range).
 
-    Controller 1 acts at hit k, the ball leaves by Eq. 13 with ``e_real``, the crank follows the
-    plan to (M_ref, Vm_ref) in T_ref and then coasts; the next hit is the first zero of ball - plate.
-
-    Parameters
-    ----------
-    x : array_like, shape (6,)
-        The state at hit k (:data:`STATE_NAMES`).
-    setup : LoopSetup
-        Hr, the real e and Controller 1's parameters.
-
-    Returns
-    -------
-    ndarray, shape (6,)
-        The state at hit k+1.
-
-    Raises
-    ------
-    LifterError
-        The loop has left its working range (no next hit).
-
-    Examples
     --------
     >>> import numpy as np
     >>> a = analyse_loop(LoopSetup())

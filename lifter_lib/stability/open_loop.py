@@ -34,24 +34,9 @@ def _linkage(linkage) -> Linkage:
 
 # ----- open control: the general result -------------------------------------------------------
 def schaal_atkeson_bounds(e: float, g: float = G) -> tuple[float, float]:
-    """Plate accelerations at the hit [m/s^2] between which period-1 bouncing is stable.
+    """Plate accelerations at the hit [m/s^2], ``(-2 g (1 + e^2) / (1 + e)^2, 0)``, between which
+    period-1 bouncing is stable for a restitution e in (0, 1) (Schaal and Atkeson 1993; from Eq. 13).
 
-    ``(-2 g (1 + e^2) / (1 + e)^2, 0)`` (Schaal and Atkeson 1993; from Eq. 13).
-
-    Parameters
-    ----------
-    e : float
-        Restitution, in (0, 1).
-    g : float, optional
-        Gravity [m/s^2].
-
-    Returns
-    -------
-    lo, hi : float
-        The bounds [m/s^2] (``hi`` is 0).
-
-    Examples
-    --------
     >>> round(schaal_atkeson_bounds(0.65)[0], 2)
     -10.25
     """
