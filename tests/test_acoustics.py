@@ -181,6 +181,7 @@ def test_bad_files(tmp_path, drop48):
     cases["silent"] = (tmp_path / "silent.wav", "silent")
     (tmp_path / "folder.wav").mkdir()
     cases["folder"] = (tmp_path / "folder.wav", "not a file")
+    cases["no name"] = ("", "no file name given")
     for what, (path, msg) in cases.items():
         with pytest.raises(LifterError, match=msg) as info:
             A.load_recording(path)

@@ -334,6 +334,7 @@ def open_audio(source, sample_rate: float | None = None, name: str | None = None
 
 def existing_file(source, name: str | None) -> tuple[Path, str]:
     """``source`` as a path to an existing file, and the name for messages."""
+    require(str(source).strip() != "", "no file name given: the path is empty")
     path = Path(source)
     require(path.exists(), f"{path} does not exist")
     require(path.is_file(), f"{path} is not a file")
