@@ -28,8 +28,8 @@ BLOCK = 1 << 18           #: samples per block when a source is read in blocks (
 MAX_SAMPLE = 1e6
 
 #: codecs whose decoded output may be shifted by a priming delay (times shift, intervals do not)
-LOSSY_CODECS = ("aac", "mp3", "mp3float", "opus", "libopus", "vorbis", "libvorbis", "MPEG_LAYER_III", "MPEG_LAYER_II", "MPEG_LAYER_I",
-                "OPUS", "VORBIS", "mp2", "ac3", "amr_nb", "amr_wb")
+LOSSY_CODECS = ("aac", "mp3", "mp3float", "opus", "libopus", "vorbis", "libvorbis", "mp2", "ac3", "amr_nb",
+                "amr_wb", "MPEG_LAYER_I", "MPEG_LAYER_II", "MPEG_LAYER_III", "OPUS", "VORBIS")
 
 #: step between adjacent sample values (full scale 1) of the integer encodings (mu-law and A-law:
 #: the step near zero); the detector's noise floor never goes below it

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ...errors import require_finite
+from ...errors import require_positive
 from ...machine.linkage import Linkage, plate_height, plate_motion
 from . import _student
 from ._base import CheckResult, exercise, number, verdict
@@ -65,8 +65,7 @@ def ex1_plate_height(fn) -> CheckResult:
 def ex1_stroke(answer_m, L=0.1, L1=0.025, L2=0.2) -> CheckResult:
     """Exercise 1.2: the stroke of the linkage ``(L, L1, L2)`` from its folded/stretched positions."""
     k = Linkage(L, L1, L2)
-    y_max = math.sqrt((k.L2 + k.L1) ** 2 - k.L**2)
-    expected = y_max - math.sqrt((k.L2 - k.L1) ** 2 - k.L**2)
+    y_max, expected = k.y_max, k.stroke
     return number("my_stroke", answer_m, expected, rel=1e-6, what="the stroke [m]",
                   hint="At the extremes crank and rod lie on one line: |OP| = L2 ± L1, and P is at x = L.",
                   slips=[(y_max, "that is the highest point's height y_max; the stroke is y_max - y_min"),
@@ -102,7 +101,7 @@ def ex1_longer_rod_stroke(L2, answer_m) -> CheckResult:
 def ex1_accel_at_middle(omega, answer_m_s2) -> CheckResult:
     """Exercise 1.5: the plate's acceleration [m/s^2] at the middle of the stroke on the rising
     branch, with the crank at a constant ``omega`` [rad/s] (Eq. 1 differentiated twice)."""
-    omega = require_finite("omega", omega)
+    omega = require_positive("omega", omega)
     k = Linkage()
     th = k.theta_from_displacement(k.stroke / 2)
     expected = plate_motion(th, omega, 0.0, *k.dims)[2]
@@ -111,4 +110,4 @@ def ex1_accel_at_middle(omega, answer_m_s2) -> CheckResult:
                   hint="At constant crank speed the acceleration is y''(theta) omega^2 (no omega_dot term); "
                        "take theta on the rising branch (k.theta_from_displacement).",
                   slips=[(-expected, "the size is right but the sign is not: is the plate still speeding up there?"),
-                         (expected / omega if omega else math.nan, "y''(theta) omega, where the acceleration needs omega squared")])
+                         (expected / omega, "y''(theta) omega, where the acceleration needs omega squared")])
