@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import LifterError
+from .errors import LifterError, require
 
 #: figure formats accepted for ``--plot`` (those of matplotlib's that need no LaTeX)
 FIGURE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
@@ -181,6 +181,8 @@ def save_figure(fig, target: OutputTarget, **savefig_kwargs) -> Path:
     -------
     pathlib.Path
     """
+    require(isinstance(target, OutputTarget), f"target must be an OutputTarget (from figure_target), got {type(target).__name__}")
+    require(hasattr(fig, "savefig"), f"fig must be a matplotlib figure, got {type(fig).__name__}")
     fmt = target.format or DEFAULT_FIGURE_FORMAT
 
     def write(f):

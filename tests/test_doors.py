@@ -41,8 +41,10 @@ from __future__ import annotations
 import dataclasses
 import doctest
 import functools
+import html
 import inspect
 import math
+import re
 import signal
 import warnings
 from pathlib import Path
@@ -332,6 +334,124 @@ def test_a_door_refuses_a_hostile_number_by_name_or_stays_finite(name):
                 continue
             assert isinstance(bad, str) or math.isfinite(bad), f"{name} accepted {label}={bad!r}"
             assert holds_no_inf(out), f"{name}({label}={bad!r}) returned inf"
+
+
+# ----- doors given a person's function or a wrong object ---------------------------------------------
+#: what a student's function may return instead of a usable value
+HOSTILE_RETURNS = {"nan": math.nan, "inf": math.inf, "None": None, "a_string": "text", "a_3x3_array": np.ones((3, 3))}
+#: what it may raise: a slip, a division by zero, the student version's stub
+HOSTILE_RAISES = (ValueError, ZeroDivisionError, NotImplementedError)
+
+
+def _named(fn, name):
+    fn.__name__ = fn.__qualname__ = name
+    return fn
+
+
+def takes_nothing():
+    return 0.0
+
+
+def takes_ten(a, b, c, d, e, f, g, h, i, j):
+    return 0.0
+
+
+def hostile_functions(generator: bool = False) -> list:
+    """A student's functions that return each of HOSTILE_RETURNS, raise each of HOSTILE_RAISES, or take the
+    wrong number of parameters; with ``generator``, also generator functions that yield each of
+    HOSTILE_RETURNS, or raise each of HOSTILE_RAISES after one good input."""
+    out = [takes_nothing, takes_ten]
+    for label, v in HOSTILE_RETURNS.items():
+        def returns(*_, _v=v, **__):
+            return _v
+
+        def yields(*_, _v=v, **__):
+            yield _v
+        out += [_named(returns, f"returns_{label}")] + [_named(yields, f"yields_{label}")] * generator
+    for error in HOSTILE_RAISES:
+        def fails(*_, _e=error, **__):
+            raise _e("a slip in the student's code")
+
+        def fails_later(*_, _e=error, **__):
+            yield 0.0
+            raise _e("a slip in the student's code")
+        out += [_named(fails, f"raises_{error.__name__}")] + [_named(fails_later, f"later_raises_{error.__name__}")] * generator
+    return out
+
+
+def _documented_types(name) -> dict:
+    """``{parameter: the type its numpydoc entry gives}`` (``"callable, optional"`` -> ``"callable"``)."""
+    doc, params = inspect.getdoc(PUBLIC[name]) or "", inspect.signature(PUBLIC[name]).parameters
+    out = {}
+    for names, kind, rest in re.findall(r"^(\w+(?:, \w+)*) : ([^\n]*?)(?:, optional)?\n((?:    .*\n?)*)", doc, re.M):
+        out.update({p: kind + (" generator" if "generator" in rest else "") for p in names.split(", ") if p in params})
+    return out
+
+
+#: (door, parameter, generator?) for each parameter a door documents as a callable: a person's function
+FUNCTION_CASES = [(n, p, t.endswith("generator")) for n in sorted(DOORS) for p, t in _documented_types(n).items()
+                  if t.startswith("callable")]
+#: (door, parameter, type) for each parameter documented as one library (or matplotlib) object
+OBJECT_CASES = [(n, p, t.split(".")[-1].removeprefix("sequence of ")) for n in sorted(DOORS)
+                for p, t in _documented_types(n).items() if re.fullmatch(r"(sequence of )?([\w]+\.)*[A-Z]\w*", t)]
+WRONG_OBJECTS = ["no such thing", None, Motor()]  # no door takes a Motor
+
+
+def _call_with(name, param, value):
+    """The door's valid call with ``param`` set to ``value``."""
+    fn = PUBLIC[name]
+    bound = inspect.signature(fn).bind(*valid_call(name)[0], **valid_call(name)[1])
+    bound.arguments[param] = value
+    return fn(*bound.args, **bound.kwargs)
+
+
+def _says_in_one_line(message: str, *names: str) -> None:
+    assert "\n" not in message and "Traceback" not in message, message
+    assert any(_names(n, message) for n in names), f"{message!r} names none of {names}"
+
+
+def test_the_doors_that_take_no_number_are_driven_with_functions_or_objects():
+    """The doors whose valid call passes no number or string are covered by the two tests below
+    (under_test takes nothing: its valid call is the whole of it)."""
+    silent = {n for n in DOORS if not numbers_of(PUBLIC[n], *valid_call(n))[1]}
+    driven = {n for n, *_ in FUNCTION_CASES + OBJECT_CASES}
+    assert silent - driven == {"under_test"}, silent - driven
+    assert {"controller1", "controller2", "plate", "flight", "impact", "next_hit"} <= {
+        p for n, p, _ in FUNCTION_CASES if n == "simulate"}
+
+
+@pytest.mark.parametrize(("name", "param", "generator"), FUNCTION_CASES, ids=[f"{n}.{p}" for n, p, _ in FUNCTION_CASES])
+def test_a_door_given_a_hostile_function_names_it_in_one_line(name, param, generator):
+    """A result, or one line naming the parameter or the function: a LifterError, or a widget's caption."""
+    for bad in hostile_functions(generator):
+        with _TimeLimit(30), warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            try:
+                out = _call_with(name, param, bad)
+            except LifterError as err:
+                _says_in_one_line(str(err), param, bad.__name__)
+                continue
+        if isinstance(out, widgets.LiveApp) and out.error:
+            _says_in_one_line(out.message, param, bad.__name__)
+            assert html.escape(out.message) in out.caption.value and "Traceback" not in out.caption.value
+        else:
+            assert holds_no_inf(out), f"{name}({param}={bad.__name__}) returned inf"
+
+
+@pytest.mark.parametrize(("name", "param", "wanted"), OBJECT_CASES, ids=[f"{n}.{p}" for n, p, _ in OBJECT_CASES])
+def test_a_door_given_a_wrong_object_refuses_it_in_one_line(name, param, wanted):
+    """A string, None or another library object where a ``wanted`` is documented: one LifterError naming
+    the parameter or the type wanted; None is accepted only as an optional parameter's default."""
+    for wrong in WRONG_OBJECTS:
+        with _TimeLimit(30), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                _call_with(name, param, wrong)
+            except LifterError as err:
+                _says_in_one_line(str(err), param, wanted)
+                continue
+        assert wrong is None and inspect.signature(PUBLIC[name]).parameters[param].default is None, (
+            f"{name} accepted {param}={wrong!r}")
 
 
 @pytest.mark.parametrize("key", sorted(EXERCISES))

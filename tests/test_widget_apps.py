@@ -126,7 +126,7 @@ def test_apps_run_the_function_they_are_given():
         return np.zeros(3)[5]
 
     app = control.rhc_app(loop=broken)  # a student's bug: a message, never a traceback
-    assert app.error and app.message.startswith("Error in your function: IndexError:")
+    assert app.error and app.message.startswith("Error in your function (loop=broken): IndexError:")
     assert app.png == b""
 
 
@@ -326,7 +326,7 @@ def test_the_live_app_pattern_runs():
 
     app = LiveApp(compute, RunsView(new_figure((7, 5)), ["mine"], quantities=("speed", "input")),
                   {"alpha": slider(0.3, 0.0, 3.0, 0.1, "α, plant pole [1/s]", continuous=True),
-                   "N": slider(10, 1, 50, 1, "N, divisions [-]")}, user_code=True)
+                   "N": slider(10, 1, 50, 1, "N, divisions [-]")}, user_code={"compute": compute})
     assert app.png.startswith(PNG) and app.message == "N = 10"
     app.controls["N"].max = 200
     app.controls["N"].value = 200  # dh = 2.5 ms < ts

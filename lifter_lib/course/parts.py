@@ -223,22 +223,13 @@ class Parts:
         machine = {**self.machine()[0], **parts}
         try:
             return simulate(setup, plate=plate, **machine)
-        except (PartNotReady, NotImplementedError):
+        except PartNotReady:
             raise
-        except LifterError as exc:
+        except LifterError as exc:  # the simulator names the part that failed or returned what it cannot use
             key = next((k for k in ("plate", *KEYWORDS) if str(exc).startswith(k)), None)
             if key is None:
                 raise
-            raise self._blame(key, f"the simulator refused what it gave: {exc}") from None
-        except Exception as exc:  # noqa: BLE001 - the student's code may fail in any way
-            codes = {getattr(fn, "__code__", None): k for k, fn in {**machine, "plate": plate}.items()}
-            tb, key = exc.__traceback__, None
-            while tb is not None:
-                key = codes.get(tb.tb_frame.f_code, key)
-                tb = tb.tb_next
-            if key is None:
-                raise
-            raise self._blame(key, f"in your lifter's run it raised {type(exc).__name__}: {exc}"[:300]) from None
+            raise self._blame(key, f"in your lifter's run, {exc}"[:300]) from None
 
     def _blame(self, key: str, why: str) -> PartNotReady:
         """The course line naming the student's function behind simulate's keyword ``key``."""

@@ -18,7 +18,7 @@ from ..control.rhc import Controller2Bank
 from ..errors import LifterError, require, require_int
 from ..machine.linkage import plate_state
 from ..machine.motor import propagate_crank
-from .simulator import _COLUMNS, Collisions, LiftingSetup
+from .simulator import _COLUMNS, Collisions, LiftingSetup, _student_part
 from .stages import LostReason, _apply_hit, _hit_outcome, _sense_hit, plate_at
 
 #: The fields of LiftingSetup, of its Controller1Params and of its Motor that may differ between runs
@@ -112,7 +112,7 @@ def simulate_batch(setups: Sequence[LiftingSetup], *, input_delay: int = 0,
     n = int(round(s0.duration / s0.motor.ts))
     input_delay = require_int("input_delay (samples)", input_delay, lo=0, hi=n)
     require(progress is None or callable(progress), f"progress must be a function progress(done, total), got {progress!r}")
-    return _Batch(setups, s0, input_delay).run(progress)
+    return _Batch(setups, s0, input_delay).run(_student_part("progress", progress, None))
 
 
 class _Batch:

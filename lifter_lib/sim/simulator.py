@@ -293,14 +293,21 @@ def _heights(t, segments, ball) -> np.ndarray:
     return ball.flight(h0[i], v0[i], t - starts[i])[0]
 
 
-def _student_part(name: str, fn, n: int):
-    """``fn``, a part of the user's (``flight``, ``impact``, ``plate``), made to return ``n`` finite
-    floats (one for ``n = 1``) or raise a LifterError naming the part. None stays None."""
+def _student_part(name: str, fn, n: int | None):
+    """``fn``, a part of the user's, made to raise a LifterError naming the part if it fails and (``n``
+    given) to return ``n`` finite floats (one for ``n = 1``). None stays None."""
     if fn is None:
         return None
 
-    def part(*args):
-        out = fn(*args)
+    def part(*args, **kwargs):
+        try:
+            out = fn(*args, **kwargs)
+        except (LifterError, StopIteration):  # a refusal of its own, or a Controller 2 that is done
+            raise
+        except Exception as exc:  # noqa: BLE001 - the user's code may fail in any way
+            raise LifterError(f"{name} raised {type(exc).__name__}: {exc}"[:200]) from None
+        if n is None:
+            return out
         try:
             vals = [float(out)] if n == 1 else [float(x) for x in out]
         except (TypeError, ValueError):
@@ -329,13 +336,14 @@ class _Run:
         self.rng = np.random.default_rng(s.seed)
         self.open_control = s.controller == "open"
         self.controller1 = next_targets if controller1 is None else controller1
-        self.own_flight, self.hit_finder = _student_part("flight", flight, 2), hit_finder
+        self.own_flight, self.hit_finder = _student_part("flight", flight, 2), _student_part("next_hit", hit_finder, None)
         self.impact = _impact if impact is None else _student_part("impact", impact, 1)
         self.th = s.theta_start
         self.om = float(s.crank_speed) if self.open_control else 0.0
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
-        self.own_ctrl2, self.own_plate, self.raw_plate = controller2, _student_part("plate", plate, 2), plate
+        self.own_ctrl2, self.raw_plate = _student_part("controller2", controller2, None), plate
+        self.own_plate = _student_part("plate", plate, 2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
         self.c1state = Controller1State.at_release(0.0, float(s.release_height))
         self.rows = []  # the collision table, one row per hit in the order of _COLUMNS
@@ -417,11 +425,11 @@ class _Run:
                                   "`x = yield u` inside) that yields one input per sample")
             if self.gen is not None:
                 self.gen.close()
-            self.gen = gen
+            self.gen, self.send = gen, _student_part("controller2", gen.send, None)
         if self.gen is None:
             return 0.0
         try:
-            u = next(self.gen) if first else self.gen.send(x)
+            u = self.send(None if first else x)  # send(None) starts a generator, as next() does
         except StopIteration:  # the controller is done: 0 V until the next target
             self.gen = None
             return 0.0
@@ -558,6 +566,10 @@ class _Run:
         except LifterError as exc:
             self._lose(tc, LostReason.BAD_TARGETS, f"Controller 1 refused the hit: {exc}")
             return nan3
+        except Exception as exc:  # noqa: BLE001 - a user's Controller 1 failed: an error, not a refusal
+            if self.controller1 is next_targets:
+                raise
+            raise LifterError(f"controller1 raised {type(exc).__name__}: {exc}"[:200]) from None
         if self.controller1 is next_targets:  # finite floats (it raises otherwise)
             tg, state = out
         else:

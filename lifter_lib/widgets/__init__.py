@@ -1,8 +1,9 @@
 """Interactive views of the course: controls that run a function and redraw one live figure.
 
-A :class:`LiveApp` joins ``compute(**values)`` (the library's function or the student's; a
-LifterError becomes the caption), a ``view`` (:class:`lifter_lib.plots.live.View`) that draws its
-result, and ``controls``, a dict ``{name: widget}``. Moves during a redraw merge into one redraw.
+A :class:`LiveApp` joins ``compute(**values)`` (the library's function or the student's, given as
+``user_code={parameter: function}``: a LifterError, or any error of theirs, becomes the caption naming
+them), a ``view`` (:class:`lifter_lib.plots.live.View`) that draws its result, and ``controls``, a dict
+``{name: widget}``. Moves during a redraw merge into one redraw.
 """
 
 from __future__ import annotations
@@ -71,9 +72,9 @@ class LiveApp(W.VBox):
     instances: weakref.WeakSet = weakref.WeakSet()
 
     def __init__(self, compute, view: View, controls: dict, *, rows=None,
-                 failure: str = "Not possible", user_code: bool = False):
+                 failure: str = "Not possible", user_code: dict | None = None):
         self.compute, self.view, self.controls = compute, view, dict(controls)
-        self.failure, self.user_code = failure, user_code
+        self.failure, self.user_code = failure, {k: f for k, f in (user_code or {}).items() if f is not None}
         self.live = LiveFigure(view)
         self.png, self.message, self.error, self.result = b"", "", False, None
         self._figure_id = uuid.uuid4().hex
@@ -113,7 +114,8 @@ class LiveApp(W.VBox):
         except Exception as exc:
             if raise_unexpected and not self.user_code:
                 raise
-            who = "your function" if self.user_code else "the view"
+            who = ", ".join(f"{k}={getattr(f, '__name__', type(f).__name__)}" for k, f in self.user_code.items())
+            who = f"your function ({who})" if who else "the view"
             self._say(f"Error in {who}: {type(exc).__name__}: {exc}", error=True)
             return False
         self.result = result

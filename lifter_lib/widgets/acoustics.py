@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .. import sound as A
-from ..errors import LifterError
+from ..errors import LifterError, require
 from ..plots.live import new_figure
 from ..sound.analysis import Analysis
 from ..sound.detection import Impacts, envelope, envelope_from_energy
@@ -36,6 +36,7 @@ def summary(a: Analysis) -> str:
     str
         The source, its impacts, e with its 95 % interval and the apex heights, one per line.
     """
+    require(isinstance(a, Analysis), f"a must be an Analysis (from analyze), got {type(a).__name__}")
     info, imp, r = a.info, a.impacts, a.restitution
     shown = ", ".join(f"{t:.4f}" for t in imp.times[:12]) + (" ..." if len(imp) > 12 else "")
     if info.kind == "audio":
@@ -206,7 +207,7 @@ def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
     from ..plots.acoustics import DetectorView
 
     truth = None if truth is None else np.asarray(truth, dtype=float)
-    user, detect = detect is not None, detect or A.detect_impacts
+    user, detect = {"detect": detect}, detect or A.detect_impacts
     energy = envelope(rec).energy  # the band energy per frame: the sliders do not change it
     lines: dict = {}  # the last onsets' summary (a move that finds the same onsets has the same one)
 

@@ -67,4 +67,4 @@ def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp
 
     return LiveApp(compute, GainsView(new_figure((11, 4))), controls,
                    rows=[["Kp", "Ki", "Kpy"], ["Kiy", "e_real", "gain_units"]],
-                   failure="Cannot simulate", user_code=simulate is not None or analyse is not None)
+                   failure="Cannot simulate", user_code={"simulate": simulate, "analyse": analyse})

@@ -10,7 +10,7 @@ import ipywidgets as W
 
 from ..control import rhc
 from ..control.min_energy import HOLDS
-from ..errors import LifterError
+from ..errors import LifterError, require
 from ..plots.control import RunsView
 from ..plots.live import new_figure
 from . import STYLE, LiveApp, slider
@@ -80,7 +80,8 @@ def rhc_app(scenario=None, *, loop=None, open_loop=None) -> LiveApp:
     LiveApp
     """
     sc = rhc.FIG6 if scenario is None else scenario
-    user = loop is not None or open_loop is not None
+    require(isinstance(sc, rhc.Scenario), f"scenario must be a Scenario (lifter_lib.control.rhc), got {type(sc).__name__}")
+    user = {"loop": loop, "open_loop": open_loop}
     loop, open_loop = loop or rhc.shrinking_horizon, open_loop or rhc.open_loop
     controls = {
         "alpha": slider(sc.alpha, 0.0, 3.0, 0.1, "α, plant pole [1/s]", continuous=True),
@@ -112,7 +113,7 @@ def division_app(*, loop=None) -> LiveApp:
     -------
     LiveApp
     """
-    user, loop = loop is not None, loop or rhc.shrinking_horizon
+    user, loop = {"loop": loop}, loop or rhc.shrinking_horizon
     controls = {
         "N_small": slider(4, 1, 50, 1, "N (first) [-]", continuous=True),
         "N_large": slider(10, 1, 50, 1, "N (second) [-]", continuous=True),
@@ -137,7 +138,7 @@ def open_loop_app(*, open_loop=None) -> LiveApp:
     -------
     LiveApp
     """
-    user, open_loop = open_loop is not None, open_loop or rhc.open_loop
+    user, open_loop = {"open_loop": open_loop}, open_loop or rhc.open_loop
     controls = {
         "alpha": slider(0.3, 0.0, 3.0, 0.1, "α, plant pole [1/s]", continuous=True),
         "a": W.FloatLogSlider(value=1.0, base=10, min=-1, max=1, step=0.1, description="a, gain [rad/(V s²)]",

@@ -38,7 +38,7 @@ def lifting_app(base="fig11", *, simulate=None) -> LiveApp:
     LiveApp
     """
     s = preset(base)
-    user, simulate = simulate is not None, simulate or sim_simulate
+    user, simulate = {"simulate": simulate}, simulate or sim_simulate
     controls = {
         "e_error": slider(-0.02, -0.15, 0.15, 0.01, "real e - nominal e [-]", fmt=".3g"),
         "Kp": slider(s.c1.Kp, 0.0, 120.0, 1.0, "Kp [rad/s per s]", fmt=".3g"),
@@ -70,7 +70,7 @@ def open_control_app(*, simulate=None) -> LiveApp:
     -------
     LiveApp
     """
-    user, simulate = simulate is not None, simulate or sim_simulate
+    user, simulate = {"simulate": simulate}, simulate or sim_simulate
     controls = {
         "crank_speed": slider(19.0, 0.0, 40.0, 0.5, "crank speed [rad/s]", fmt=".3g"),
         "release_height": slider(0.15, 0.02, 1.0, 0.01, "release height [m]", fmt=".3g"),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import LifterError
+from ..errors import LifterError, require
 from ..machine.linkage import Linkage
 from ..plots.live import new_figure
 from ..plots.machine import MechanismView
@@ -52,12 +52,13 @@ def mechanism_app(linkage: Linkage | None = None, *, height=None) -> LiveApp:
     -------
     LiveApp
     """
-    base = linkage or Linkage()
+    base = Linkage() if linkage is None else linkage
+    require(isinstance(base, Linkage), f"linkage must be a Linkage, got {type(base).__name__}")
     controls = {
         "theta_deg": slider(-28.0, -180.0, 180.0, 1.0, "crank θ [deg]", continuous=True, width="360px"),
         "L2": slider(base.L2, 0.10, 0.40, 0.005, "rod L2 [m]", fmt=".3f", width="360px"),
     }
     return LiveApp(lambda theta_deg, L2: _mechanism_state(theta_deg, L2, base, height),
                    MechanismView(new_figure((10, 4.2))), controls, rows=[["theta_deg", "L2"]],
-                   failure="Cannot draw", user_code=height is not None)
+                   failure="Cannot draw", user_code={"height": height})
 
