@@ -223,8 +223,6 @@ class Parts:
         machine = {**self.machine()[0], **parts}
         try:
             return simulate(setup, plate=plate, **machine)
-        except PartNotReady:
-            raise
         except LifterError as exc:  # the simulator names the part that failed or returned what it cannot use
             key = next((k for k in ("plate", *KEYWORDS) if str(exc).startswith(k)), None)
             if key is None:

@@ -314,9 +314,8 @@ def _student_part(name: str, fn, n: int | None):
             vals = []
         if len(vals) != n or not all(math.isfinite(x) for x in vals):
             what = repr(out) if len(vals) == n else _what(out)
-            want = "a number" if n == 1 else f"{n} numbers"
             message = f"{name} returned {what}"[:80] + f" for the arguments {args!r}"[:100]
-            raise LifterError(f"{message}; it must return {want}")
+            raise LifterError(f"{message}; it must return {'a number' if n == 1 else f'{n} numbers'}")
         return vals[0] if n == 1 else tuple(vals)
 
     return part
@@ -418,8 +417,7 @@ class _Run:
         if first:  # Controller 1 has just set a target: a new generator
             t0, yT, vT, tf = self.c2_target
             self.c2_target = None
-            s = self.s
-            gen = self.own_ctrl2(t0, x.copy(), yT, vT, tf, N=s.N, a_model=float(s.a_model or self.a), ts=self.ts)
+            gen = self.own_ctrl2(t0, x.copy(), yT, vT, tf, N=self.s.N, a_model=float(self.s.a_model or self.a), ts=self.ts)
             if not (hasattr(gen, "send") and hasattr(gen, "__next__")):
                 raise LifterError(f"controller2 returned {_what(gen)}; it must be a generator (a function with "
                                   "`x = yield u` inside) that yields one input per sample")

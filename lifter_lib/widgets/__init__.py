@@ -1,9 +1,8 @@
 """Interactive views of the course: controls that run a function and redraw one live figure.
 
-A :class:`LiveApp` joins ``compute(**values)`` (the library's function or the student's, given as
-``user_code={parameter: function}``: a LifterError, or any error of theirs, becomes the caption naming
-them), a ``view`` (:class:`lifter_lib.plots.live.View`) that draws its result, and ``controls``, a dict
-``{name: widget}``. Moves during a redraw merge into one redraw.
+A :class:`LiveApp` joins ``compute(**values)`` (the library's, or the student's ``user_code={parameter:
+function}``: a LifterError, or any error of theirs, is the caption), a ``view`` (:class:`lifter_lib.plots.live.View`)
+that draws its result, and ``controls``, a dict ``{name: widget}``. Moves during a redraw merge into one redraw.
 """
 
 from __future__ import annotations
@@ -115,8 +114,7 @@ class LiveApp(W.VBox):
             if raise_unexpected and not self.user_code:
                 raise
             who = ", ".join(f"{k}={getattr(f, '__name__', type(f).__name__)}" for k, f in self.user_code.items())
-            who = f"your function ({who})" if who else "the view"
-            self._say(f"Error in {who}: {type(exc).__name__}: {exc}", error=True)
+            self._say(f"Error in {f'your function ({who})' if who else 'the view'}: {type(exc).__name__}: {exc}", error=True)
             return False
         self.result = result
         pixels = self.live.render()

@@ -166,8 +166,7 @@ def upload_app(default_path: str = ""):
 
 
 def _detector_lines(rec: Recording, imp: Impacts, truth=None) -> list[str]:
-    """Summary of one detection: how many impacts, missed and extra ones (with ``truth``), and e."""
-    truth = None if truth is None else np.asarray(truth, dtype=float)
+    """Summary of one detection: how many impacts, missed and extra ones (with ``truth``, an array), and e."""
     line = f"{len(imp)} impacts detected"
     if truth is not None:
         # true impacts before the final chatter (all intervals >= 25 ms) must be found

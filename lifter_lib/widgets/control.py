@@ -10,7 +10,7 @@ import ipywidgets as W
 
 from ..control import rhc
 from ..control.min_energy import HOLDS
-from ..errors import LifterError, require
+from ..errors import require
 from ..plots.control import RunsView
 from ..plots.live import new_figure
 from . import STYLE, LiveApp, slider
@@ -20,9 +20,8 @@ _TS_OPTIONS = (1.0, 2.0, 2.5, 5.0, 10.0, 25.0)
 
 def _run(fn, sc: rhc.Scenario, hold: str, **kw):
     run = fn(sc.plant(), sc.x0, sc.yT, sc.vT, sc.T, a_model=sc.a, hold=hold, **kw)
-    if not isinstance(run, rhc.MotorRun):
-        raise LifterError(f"{getattr(fn, '__name__', 'the controller')} must return a MotorRun, "
-                          f"got {type(run).__name__}")
+    require(isinstance(run, rhc.MotorRun), f"{getattr(fn, '__name__', 'the controller')} must return a MotorRun, "
+                                           f"got {type(run).__name__}")
     return run
 
 

@@ -30,10 +30,8 @@ def _heights(values, shape) -> np.ndarray:
         h = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
         raise LifterError(f"height(linkage, theta) must return numbers, got {type(values).__name__}") from None
-    if h.shape != shape:
-        raise LifterError(f"height(linkage, theta) must return one height per angle (shape {shape}), got shape {h.shape}")
-    if not np.all(np.isfinite(h)):
-        raise LifterError("height(linkage, theta) returned non-finite heights")
+    require(h.shape == shape, f"height(linkage, theta) must return one height per angle (shape {shape}), got shape {h.shape}")
+    require(bool(np.all(np.isfinite(h))), "height(linkage, theta) returned non-finite heights")
     return h
 
 
