@@ -15,6 +15,11 @@ exactly one group below, and ``test_every_public_name_is_in_one_group`` fails fo
   only the library's documented "none" (no next hit, a phase not reached). Never a raw error or a hang.
   ``checks.check`` gets every exercise with each hostile value as every argument, as a number and as a
   function returning it; the CLI, one hostile value of each kind (tests/test_cli_hostile.py: every flag).
+  A parameter a door documents as ``callable`` (a person's function: simulate's parts, the widgets'
+  functions) is given functions that return NaN, inf, None, a string or a 3x3 array, raise ValueError,
+  ZeroDivisionError or NotImplementedError (a stub), or take the wrong number of parameters; one it
+  documents as a library object is given a string, None and another object. Each gives a result, or
+  one line naming the parameter or the function: a ``LifterError``, or a widget's caption.
 * FORMULAS, the paper's equations: plain numpy functions with no guard of their own (the doors above
   are where NaN is refused). (a) Near the documented call, every number scaled by a factor in
   [0.8, 1.25], the result is finite. (b) Any one number at a hostile value, given as a numpy float64
@@ -367,7 +372,9 @@ def hostile_functions(generator: bool = False) -> list:
 
         def yields(*_, _v=v, **__):
             yield _v
-        out += [_named(returns, f"returns_{label}")] + [_named(yields, f"yields_{label}")] * generator
+        out.append(_named(returns, f"returns_{label}"))
+        if generator:
+            out.append(_named(yields, f"yields_{label}"))
     for error in HOSTILE_RAISES:
         def fails(*_, _e=error, **__):
             raise _e("a slip in the student's code")
@@ -375,7 +382,9 @@ def hostile_functions(generator: bool = False) -> list:
         def fails_later(*_, _e=error, **__):
             yield 0.0
             raise _e("a slip in the student's code")
-        out += [_named(fails, f"raises_{error.__name__}")] + [_named(fails_later, f"later_raises_{error.__name__}")] * generator
+        out.append(_named(fails, f"raises_{error.__name__}"))
+        if generator:
+            out.append(_named(fails_later, f"later_raises_{error.__name__}"))
     return out
 
 
@@ -399,8 +408,8 @@ WRONG_OBJECTS = ["no such thing", None, Motor()]  # no door takes a Motor
 
 def _call_with(name, param, value):
     """The door's valid call with ``param`` set to ``value``."""
-    fn = PUBLIC[name]
-    bound = inspect.signature(fn).bind(*valid_call(name)[0], **valid_call(name)[1])
+    fn, (args, kwargs) = PUBLIC[name], valid_call(name)
+    bound = inspect.signature(fn).bind(*args, **kwargs)
     bound.arguments[param] = value
     return fn(*bound.args, **bound.kwargs)
 
@@ -421,8 +430,9 @@ def test_the_doors_that_take_no_number_are_driven_with_functions_or_objects():
 
 
 @pytest.mark.parametrize(("name", "param", "generator"), FUNCTION_CASES, ids=[f"{n}.{p}" for n, p, _ in FUNCTION_CASES])
-def test_a_door_given_a_hostile_function_names_it_in_one_line(name, param, generator):
-    """A result, or one line naming the parameter or the function: a LifterError, or a widget's caption."""
+def test_a_door_given_a_hostile_function_names_it_in_one_line(name, param, generator, capsys):
+    """A result, or one line naming the parameter or the function: a LifterError, or a widget's caption
+    (and nothing printed with a traceback)."""
     for bad in hostile_functions(generator):
         with _TimeLimit(30), warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
@@ -436,6 +446,7 @@ def test_a_door_given_a_hostile_function_names_it_in_one_line(name, param, gener
             assert html.escape(out.message) in out.caption.value and "Traceback" not in out.caption.value
         else:
             assert holds_no_inf(out), f"{name}({param}={bad.__name__}) returned inf"
+    assert "Traceback" not in "".join(capsys.readouterr())
 
 
 @pytest.mark.parametrize(("name", "param", "wanted"), OBJECT_CASES, ids=[f"{n}.{p}" for n, p, _ in OBJECT_CASES])

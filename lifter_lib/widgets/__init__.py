@@ -1,8 +1,8 @@
 """Interactive views of the course: controls that run a function and redraw one live figure.
 
-A :class:`LiveApp` joins ``compute(**values)`` (the library's, or the student's ``user_code={parameter:
-function}``: a LifterError, or any error of theirs, is the caption), a ``view`` (:class:`lifter_lib.plots.live.View`)
-that draws its result, and ``controls``, a dict ``{name: widget}``. Moves during a redraw merge into one redraw.
+A :class:`LiveApp` joins ``compute(**values)`` (a LifterError, or any error of the student's functions
+``user_code={parameter: function}``, is the caption), a ``view`` (:class:`lifter_lib.plots.live.View`) that
+draws its result, and ``controls``, a dict ``{name: widget}``. Moves during a redraw merge into one redraw.
 """
 
 from __future__ import annotations
