@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .. import sound as A
-from ..errors import LifterError
+from ..errors import LifterError, require
 from ..plots.live import new_figure
 from ..sound.analysis import Analysis
 from ..sound.detection import Impacts, envelope, envelope_from_energy
@@ -36,6 +36,7 @@ def summary(a: Analysis) -> str:
     str
         The source, its impacts, e with its 95 % interval and the apex heights, one per line.
     """
+    require(isinstance(a, Analysis), f"a must be an Analysis (from analyze), got {type(a).__name__}")
     info, imp, r = a.info, a.impacts, a.restitution
     shown = ", ".join(f"{t:.4f}" for t in imp.times[:12]) + (" ..." if len(imp) > 12 else "")
     if info.kind == "audio":
@@ -165,8 +166,7 @@ def upload_app(default_path: str = ""):
 
 
 def _detector_lines(rec: Recording, imp: Impacts, truth=None) -> list[str]:
-    """Summary of one detection: how many impacts, missed and extra ones (with ``truth``), and e."""
-    truth = None if truth is None else np.asarray(truth, dtype=float)
+    """Summary of one detection: how many impacts, missed and extra ones (with ``truth``, an array), and e."""
     line = f"{len(imp)} impacts detected"
     if truth is not None:
         # true impacts before the final chatter (all intervals >= 25 ms) must be found
@@ -206,7 +206,7 @@ def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
     from ..plots.acoustics import DetectorView
 
     truth = None if truth is None else np.asarray(truth, dtype=float)
-    user, detect = detect is not None, detect or A.detect_impacts
+    user, detect = {"detect": detect}, detect or A.detect_impacts
     energy = envelope(rec).energy  # the band energy per frame: the sliders do not change it
     lines: dict = {}  # the last onsets' summary (a move that finds the same onsets has the same one)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import LifterError
+from ..errors import LifterError, require
 from ..machine.linkage import Linkage
 from ..plots.live import new_figure
 from ..plots.machine import MechanismView
@@ -30,10 +30,8 @@ def _heights(values, shape) -> np.ndarray:
         h = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
         raise LifterError(f"height(linkage, theta) must return numbers, got {type(values).__name__}") from None
-    if h.shape != shape:
-        raise LifterError(f"height(linkage, theta) must return one height per angle (shape {shape}), got shape {h.shape}")
-    if not np.all(np.isfinite(h)):
-        raise LifterError("height(linkage, theta) returned non-finite heights")
+    require(h.shape == shape, f"height(linkage, theta) must return one height per angle (shape {shape}), got shape {h.shape}")
+    require(bool(np.all(np.isfinite(h))), "height(linkage, theta) returned non-finite heights")
     return h
 
 
@@ -52,12 +50,13 @@ def mechanism_app(linkage: Linkage | None = None, *, height=None) -> LiveApp:
     -------
     LiveApp
     """
-    base = linkage or Linkage()
+    base = Linkage() if linkage is None else linkage
+    require(isinstance(base, Linkage), f"linkage must be a Linkage, got {type(base).__name__}")
     controls = {
         "theta_deg": slider(-28.0, -180.0, 180.0, 1.0, "crank θ [deg]", continuous=True, width="360px"),
         "L2": slider(base.L2, 0.10, 0.40, 0.005, "rod L2 [m]", fmt=".3f", width="360px"),
     }
     return LiveApp(lambda theta_deg, L2: _mechanism_state(theta_deg, L2, base, height),
                    MechanismView(new_figure((10, 4.2))), controls, rows=[["theta_deg", "L2"]],
-                   failure="Cannot draw", user_code=height is not None)
+                   failure="Cannot draw", user_code={"height": height})
 
