@@ -13,6 +13,7 @@ from .errors import LifterError, require, require_finite, require_positive
 from .sim.batch import PER_RUN, PER_RUN_C1, PER_RUN_MOTOR, simulate_batch, vary
 from .sim.presets import preset
 from .sim.simulator import LiftingSetup
+from .sim.summaries import _phase_windows
 from .stability.bounce_map import LoopSetup, analyse_loop
 
 #: Controller 1's gains (the names ``gains`` may set).
@@ -53,12 +54,6 @@ def reach_bounces(apex, time, hr_col, Hr: float, t_from: float, tol: float) -> f
     if bad.size == 0:
         return 0.0
     return float(bad[-1] + 1) if bad[-1] < idx.size - 3 else math.nan
-
-
-def _phase_windows(s: LiftingSetup) -> list[tuple[float, float, float, float]]:
-    """Per phase of ``s``: its start [s], its Hr [m] and its last 2 s, (from, to) [s]."""
-    ends = [t for t, _ in s.hr[1:]] + [s.duration]
-    return [(t0, h, max(t0, t1 - 2.0), t1) for (t0, h), t1 in zip(s.hr, ends, strict=True)]
 
 
 @dataclass(frozen=True)
@@ -145,21 +140,20 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
     return out
 
 
-def model_error_table(*, gains: dict | None = None, tol: float = 0.01) -> list[dict]:
+def model_error_table(*, gains: dict | None = None) -> list[dict]:
     """The Robustness chapter's table: does Controller 1 still reach Hr under each model error, and how fast?
 
     Parameters
     ----------
     gains : dict, optional
         Controller 1's gains by name, replacing Section 5's (e.g. :data:`DESIGNED_GAINS`).
-    tol : float, optional
-        The band around Hr for the bounce counts [m].
 
     Returns
     -------
     list of dict
         Per case: ``case``, ``status``, ``reason``, and for each phase ``error_<Hr>`` (Hr - mean apex
-        over its last 2 s) and ``bounces_<Hr>`` (see :func:`reach_bounces`); NaN where lost.
+        over its last 2 s) and ``bounces_<Hr>`` (see :func:`reach_bounces`, within 1 cm of Hr); NaN
+        where lost.
     """
     from .sim.simulator import simulate
 
@@ -175,7 +169,7 @@ def model_error_table(*, gains: dict | None = None, tol: float = 0.01) -> list[d
         for t0, h, t_from, t1 in _phase_windows(s):
             m = (c.apex_time >= t_from) & (c.apex_time <= t1)
             row[f"error_{h:g}"] = float(h - np.mean(c.apex[m])) if (np.any(m) and not lost) else math.nan
-            row[f"bounces_{h:g}"] = reach_bounces(c.apex, c.time, c.Hr, h, t0, tol) if not lost else math.nan
+            row[f"bounces_{h:g}"] = reach_bounces(c.apex, c.time, c.Hr, h, t0, 0.01) if not lost else math.nan
         rows.append(row)
     return rows
 
@@ -218,7 +212,6 @@ class GainScaleScan:
 
     factors: np.ndarray
     errors: np.ndarray
-    lost: np.ndarray
     hr: tuple
     reached: np.ndarray
     factor: float | None
@@ -251,7 +244,7 @@ def scale_integral_gains(setup: LiftingSetup, factor: float) -> LiftingSetup:
     return replace(setup, c1=replace(setup.c1, Ki=factor * setup.c1.Ki, Kiy=factor * setup.c1.Kiy))
 
 
-def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, step: float = 0.05,
+def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01,
                         max_factor: float = 15.0) -> GainScaleScan:
     """The smallest common factor on Ki and Kiy with which each phase of the run ends at Hr (Fig. 11).
 
@@ -261,8 +254,8 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
         The run to scale (default: Section 5's, ``preset("fig11")``).
     tol : float, optional
         Allowed |Hr - mean apex| as a fraction of Hr.
-    step, max_factor : float, optional
-        The grid of factors: 1, 1 + step, ... up to max_factor.
+    max_factor : float, optional
+        The grid of factors: 1, 1.05, ... up to max_factor (at most 51).
 
     Returns
     -------
@@ -270,10 +263,9 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
     """
     s = preset("fig11") if base is None else base
     require(s.c1.Ki != 0.0 or s.c1.Kiy != 0.0, "both integral gains are zero: no factor can change them")
-    tol, step, max_factor = require_positive("tol", tol), require_positive("step", step), require_finite("max_factor", max_factor)
-    require(max_factor >= 1.0, f"max_factor must be >= 1, got {max_factor:g}")
-    require((max_factor - 1.0) / step <= 1000, f"step = {step:g} gives more than 1000 factors up to max_factor")
-    factors = np.round(np.arange(1.0, max_factor + step / 2, step), 10)
+    tol, max_factor = require_positive("tol", tol), require_finite("max_factor", max_factor)
+    require(1.0 <= max_factor <= 51.0, f"max_factor must be in [1, 51], got {max_factor:g}")
+    factors = np.round(np.arange(1.0, max_factor + 0.025, 0.05), 10)
     B = simulate_batch(vary(s, Ki=factors * s.c1.Ki, Kiy=factors * s.c1.Kiy))
     phases = _phase_windows(s)
     errors = np.column_stack([h - B.steady_apex(t_from, t1) for _, h, t_from, t1 in phases])
@@ -288,7 +280,7 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
             eig = {h: analyse_loop(LoopSetup(Hr=h, e_real=s.e_real, c1=c1)).eigenvalues for h in hr}
         except LifterError:  # no fixed point: the map gives no eigenvalues (the row then does not hold)
             eig = {}
-    return GainScaleScan(factors, errors, B.lost.copy(), hr, reached, factor, tol, eig, s)
+    return GainScaleScan(factors, errors, hr, reached, factor, tol, eig, s)
 
 
 __all__ = ["DESIGNED_GAINS", "integral_gain_scale", "model_error_table", "reach_bounces", "success_maps"]

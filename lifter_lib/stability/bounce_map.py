@@ -17,7 +17,7 @@ from ..ball.flight import flight, launch_speed
 from ..ball.hits import next_hit
 from ..control.controller1 import Controller1Params, Controller1State, Measurement, next_targets
 from ..control.min_energy import coefficients, plan_state
-from ..errors import LifterError, require, require_finite, require_int, require_positive
+from ..errors import LifterError, require, require_finite
 from ..machine.linkage import plate_state
 from ..machine.motor import propagate_crank
 
@@ -68,7 +68,6 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
     crank follows the plan to (M_ref, Vm_ref) in T_ref and coasts; the next hit is the first zero of
     ball - plate (a LifterError when there is none: the loop left its working range).
 
-    --------
     >>> import numpy as np
     >>> a = analyse_loop(LoopSetup())
     >>> bool(np.allclose(bounce_map(a.fixed_point, LoopSetup()), a.fixed_point, atol=1e-9))
@@ -225,7 +224,7 @@ def _polish(x_start, setup: LoopSetup, keep):
     return out
 
 
-def _fixed_point(setup: LoopSetup, start, keep, iterations: int):
+def _fixed_point(setup: LoopSetup, start, keep, iterations: int = 30):
     """Iterate the map, then polish; if that fails, continue from the loop without feedback, scaling
     the gains up to their values."""
     x, drop = start.copy(), [i for i in range(6) if i not in keep]
@@ -256,8 +255,9 @@ def _fixed_point(setup: LoopSetup, start, keep, iterations: int):
     return x
 
 
-def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 1e-6) -> LoopAnalysis:
-    """Fixed point of :func:`bounce_map` (Eqs. 10-21; iterate, then Newton-polish) and its eigenvalues.
+def analyse_loop(setup: LoopSetup) -> LoopAnalysis:
+    """Fixed point of :func:`bounce_map` (Eqs. 10-21; iterate from the drag-free orbit at Hr, then
+    Newton-polish) and its eigenvalues (the Jacobian by central differences, relative step 1e-6).
 
     Unstable loops are reached by continuation from the loop with its feedback scaled down.
 
@@ -265,12 +265,6 @@ def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 
     ----------
     setup : LoopSetup
         Hr, the real e and Controller 1's parameters.
-    x0 : array_like, optional
-        A starting state (:data:`STATE_NAMES`); default: the drag-free orbit at Hr.
-    iterations : int, optional
-        Iterations of the map before the polish.
-    h : float, optional
-        Relative step of the central differences for the Jacobian.
 
     Returns
     -------
@@ -283,21 +277,12 @@ def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 
     (0.25, 0.98)
     """
     require(isinstance(setup, LoopSetup), f"setup must be a LoopSetup, got {type(setup).__name__}")
-    iterations = require_int("iterations", iterations, lo=0)
-    h = require_positive("h (relative step)", h)
-    require(h <= 0.1, f"h (relative step of the differences) must be at most 0.1, got {h:g}")
     keep = _reduced(setup)
-    if x0 is None:
-        start = orbit_guess(setup)
-    else:
-        start = np.array(x0, dtype=float)
-        require(start.shape == (6,) and bool(np.all(np.isfinite(start))),
-                f"x0 must hold the six finite values of STATE_NAMES, got {x0!r}"[:200])
-    x = _fixed_point(setup, start, keep, iterations)
+    x = _fixed_point(setup, orbit_guess(setup), keep)
     z = x[keep]
     J = np.empty((len(keep), len(keep)))
     for j in range(len(keep)):
-        step = h * max(1.0, abs(z[j]))
+        step = 1e-6 * max(1.0, abs(z[j]))
         xp, xm = x.copy(), x.copy()
         xp[keep[j]] += step
         xm[keep[j]] -= step
@@ -307,8 +292,6 @@ def analyse_loop(setup: LoopSetup, *, x0=None, iterations: int = 30, h: float = 
     Y = float(lk.displacement(x[0]))
     vba = impact(float(lk.dheight(x[0])) * x[1], x[2], setup.e_real)
     return LoopAnalysis(x[keep], J, _by_magnitude(np.linalg.eigvals(J)), tuple(STATE_NAMES[i] for i in keep), float(Ball(g=setup.c1.g).apex(Y, vba)), Y)
-
-
 
 
 # ----- the decoupled approximation ---------------------------------------------------------------
@@ -372,8 +355,6 @@ def loop_polynomials(setup: LoopSetup) -> tuple[np.ndarray, np.ndarray]:
     time = np.array([1.0, -1.0, gT * (p.Kp + p.Ki), -gT * p.Kp])
     height = np.array([1.0, -(1.0 - gy * (p.Kpy + p.Kiy)), -gy * p.Kpy])
     return time, height
-
-
 
 
 def _by_magnitude(lam):

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ball.flight import desired_interval
-from ..errors import require, require_int, require_positive
+from ..errors import require, require_positive
 from .bounce_map import LoopSetup, _by_magnitude, _reduced, analyse_loop
 
 
@@ -57,25 +57,19 @@ class MapCheck:
     n_bounces: int
 
 
-def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, amplitude: float = 0.01,
-                     every: float = 3.0, seed: int = 1, skip: int = 10, min_modulus: float = 0.3) -> MapCheck:
+def map_vs_simulator(c1=None, *, duration: float = 60.0) -> MapCheck:
     """Fit the bounce map (Eqs. 10-21) to the simulator and compare eigenvalues with :func:`analyse_loop`.
 
-    Section 5's run is excited by setting Hr to Hr + U(-amplitude, amplitude) every ``every`` s; the
-    state at each hit after ``skip`` is fitted by x(k+1) = A x(k) + B Hr(k) + c. Eigenvalues below
-    ``min_modulus`` are hardly excited, so the headline error is over the dominant ones.
+    Section 5's run is excited by setting Hr to 0.25 m + U(-1 cm, 1 cm) every 3 s (seed 1); the
+    state at each hit after the first 10 is fitted by x(k+1) = A x(k) + B Hr(k) + c. Eigenvalues
+    below 0.3 in magnitude are hardly excited, so the headline error is over the dominant ones.
 
     Parameters
     ----------
     c1 : Controller1Params, optional
         Controller 1's parameters (default: Section 5's).
-    Hr, duration, amplitude, every : float, optional
-        The desired height the steps are around [m], the simulated time [s], the half-width of the
-        steps [m] and the time between them [s].
-    seed, skip : int, optional
-        Seed of the steps; hits left out at the start.
-    min_modulus : float, optional
-        Eigenvalues of at least this magnitude are the dominant ones.
+    duration : float, optional
+        The simulated time [s].
 
     Returns
     -------
@@ -89,22 +83,21 @@ def map_vs_simulator(c1=None, *, Hr: float = 0.25, duration: float = 60.0, ampli
     """
     from ..sim.simulator import LiftingSetup, simulate
 
-    setup = LoopSetup(Hr=Hr, c1=c1)  # checks Hr and c1
+    Hr, skip, every = 0.25, 10, 3.0
+    setup = LoopSetup(Hr=Hr, c1=c1)  # checks c1
     c1 = setup.c1
-    require(0 <= amplitude < Hr - c1.Ypref, f"amplitude = {amplitude:g} m must be >= 0 and keep Hr above Y_pref")
-    duration, every = require_positive("duration", duration), require_positive("every", every)
-    require(duration / every <= 10_000, f"duration / every = {duration / every:g} Hr steps; at most 10000")
-    rng, skip = np.random.default_rng(require_int("seed", seed, lo=0)), require_int("skip", skip, lo=0)
-    hr = ((0.0, Hr),) + tuple((float(t), float(Hr + rng.uniform(-amplitude, amplitude)))
-                              for t in np.arange(every, duration, every))
+    duration = require_positive("duration", duration)
+    require(duration / every <= 10_000, f"duration = {duration:g} s: at most 30000 s")
+    rng = np.random.default_rng(1)
+    hr = ((0.0, Hr),) + tuple((float(t), float(Hr + rng.uniform(-0.01, 0.01))) for t in np.arange(every, duration, every))
     r = simulate(LiftingSetup(duration=duration, hr=hr, c1=c1))
     require(r.status == "lifting", f"the simulated run was not lifting: {r.describe()}")
     c = r.collisions
-    require(len(c) - 1 - skip > 8, f"the run has {len(c)} hits; with skip = {skip} too few are left to fit the map")
+    require(len(c) - 1 - skip > 8, f"the run has {len(c)} hits: too few to fit the map (duration = {duration:g} s)")
     X = _states_from_hits(c.measured_time, c.hit_height, c.plate_speed, c.ball_speed_before, c.Hr, c1)
     _, fitted = _fit_linear_map(X[skip:], c.Hr[1:][skip:], _reduced(setup))
     pred = analyse_loop(setup).eigenvalues
-    dom = np.abs(pred) >= min_modulus
+    dom = np.abs(pred) >= 0.3
     d = np.abs(np.abs(fitted) - np.abs(pred))
     return MapCheck(pred, fitted, dom, float(np.max(d[dom])) if dom.any() else 0.0, float(np.max(d)),
                     int(X.shape[0] - skip))

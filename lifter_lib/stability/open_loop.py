@@ -1,6 +1,6 @@
 """Why a crank at constant speed keeps the ball bouncing (Section 2.2; Eqs. 1 and 13).
 
-A period-1 orbit (one hit per ``n`` plate periods, ``v = g T / 2``) needs the plate speed
+A period-1 orbit (one hit per crank revolution, ``v = g T / 2``) needs the plate speed
 ``V_L = (1 - e)/(1 + e) g T / 2`` at the hit (Eq. 13, heavy plate). It is stable when the plate
 decelerates at the hit, but not faster than ``2 g (1 + e^2)/(1 + e)^2`` (Schaal and Atkeson 1993).
 """
@@ -90,15 +90,12 @@ def holmes_window(e: float) -> tuple[float, float]:
     return lo, hi
 
 
-
-
 # ----- open control: the slider-crank at constant crank speed -----------------------------------
 @dataclass(frozen=True)
 class Period1Orbit:
     """A period-1 orbit of the ball on the slider-crank turning at constant speed ``omega``."""
 
     omega: float
-    n: int
     theta: float
     hit_height: float
     plate_speed: float
@@ -109,27 +106,24 @@ class Period1Orbit:
     stable: bool
 
 
-def _K(e: float, n: int, g: float) -> float:
-    """(1-e)/(1+e) g pi n: the period-1 condition reads Y'(theta) w^2 = K (Eq. 13)."""
-    return (1.0 - e) / (1.0 + e) * g * math.pi * n
+def _K(e: float) -> float:
+    """(1-e)/(1+e) g pi: the period-1 condition reads Y'(theta) w^2 = K (Eq. 13)."""
+    return (1.0 - e) / (1.0 + e) * G * math.pi
 
 
-def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | None = None,
-                  g: float = G) -> list[Period1Orbit]:
+def crank_period1(omega: float, e: float = 0.63, linkage: Linkage | None = None) -> list[Period1Orbit]:
     """The period-1 orbits at crank speed ``omega`` (0, 1 or 2; Eqs. 1 and 13), the accelerating
     (unstable) one first: the rising-branch angles where ``Y'(theta) omega^2 = K``."""
-    lk = _linkage(linkage)
-    e, g = _check_e(e), require_positive("gravity g", g)
+    lk, e = _linkage(linkage), _check_e(e)
     omega = require_positive("crank speed omega", omega)
-    n = require_int("n (revolutions per bounce)", n, lo=1)
-    target = _K(e, n, g) / np.square(omega)  # numpy: inf, not an error, for an extreme omega
+    target = _K(e) / np.square(omega)  # numpy: inf, not an error, for an extreme omega
     tf = lk.theta_fastest
     out = []
     if lk.dheight(tf) < target:
         return out
     from scipy.optimize import brentq  # not at the top: it takes 0.45 s to import
 
-    T = TWO_PI * n / omega
+    T = TWO_PI / omega
     for lo, hi in ((lk.theta_bottom, tf), (tf, lk.theta_top)):
         f = lambda th: lk.dheight(th) - target  # noqa: E731
         if f(lo) * f(hi) > 0:
@@ -137,29 +131,23 @@ def crank_period1(omega: float, e: float = 0.63, n: int = 1, linkage: Linkage | 
         th = brentq(f, lo, hi, xtol=1e-14) if f(lo) != f(hi) else tf
         A = float(lk.d2height(th)) * omega * omega
         require(math.isfinite(A), f"crank speed omega = {omega:g} rad/s: the plate acceleration overflows")
-        J = impact_jacobian(e, A, g)
-        lam = np.linalg.eigvals(J)
-        v = g * T / 2.0
+        lam = np.linalg.eigvals(impact_jacobian(e, A))
+        v = G * T / 2.0
         Y = float(lk.displacement(th))
-        out.append(Period1Orbit(omega, int(n), float(th), Y, float(lk.dheight(th)) * omega, A, v,
-                                Ball(g=g).apex(Y, v), lam, bool(np.max(np.abs(lam)) < 1.0)))
+        out.append(Period1Orbit(omega, float(th), Y, float(lk.dheight(th)) * omega, A, v, Ball().apex(Y, v), lam,
+                                bool(np.max(np.abs(lam)) < 1.0)))
     return out
 
 
-def crank_window(e: float = 0.63, n: int = 1, linkage: Linkage | None = None,
-                 g: float = G) -> tuple[float, float]:
+def crank_window(e: float = 0.63, linkage: Linkage | None = None) -> tuple[float, float]:
     """The crank speeds [rad/s] for which the slider-crank has a *stable* period-1 orbit (Eqs. 1, 13).
 
     Parameters
     ----------
     e : float
         Restitution, in (0, 1).
-    n : int, optional
-        Crank revolutions per bounce (>= 1).
     linkage : Linkage, optional
         The slider-crank.
-    g : float, optional
-        Gravity [m/s^2].
 
     Returns
     -------
@@ -171,13 +159,11 @@ def crank_window(e: float = 0.63, n: int = 1, linkage: Linkage | None = None,
     >>> [round(w, 1) for w in crank_window(0.63)]
     [16.1, 21.1]
     """
-    lk = _linkage(linkage)
-    e, g = _check_e(e), require_positive("gravity g", g)
-    n = require_int("n (revolutions per bounce)", n, lo=1)
-    K = _K(e, n, g)
+    lk, e = _linkage(linkage), _check_e(e)
+    K = _K(e)
     tf = lk.theta_fastest
     w_lo = math.sqrt(K / float(lk.dheight(tf)))
-    a_lo, _ = schaal_atkeson_bounds(e, g)
+    a_lo, _ = schaal_atkeson_bounds(e)
 
     # along the decelerating side, parametrise by the hit angle: w(th)^2 = K / Y'(th)
     def accel(th):
@@ -219,13 +205,12 @@ class OpenLoopScan:
 
 
 def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, theta0=None,
-                     transient: int = 150, keep: int = 48, linkage: Linkage | None = None,
-                     g: float = G, grid: int = 16, rest_speed: float = 1e-3) -> OpenLoopScan:
-    """Iterate the exact impact map of a ball on the slider-crank at constant crank speeds (Eqs. 1, 13).
+                     transient: int = 150, keep: int = 48) -> OpenLoopScan:
+    """Iterate the exact impact map of a ball on the paper's slider-crank at constant crank speeds (Eqs. 1, 13).
 
     The plate is at ``Y(theta0 + w t)``, the ball released at rest (as the open-loop preset); each
-    hit applies Eq. 13; one that leaves the ball slower than the plate + ``rest_speed`` ends the
-    run (NaN). Hits are searched in ``grid`` pieces (:func:`lifter_lib.ball.hits.next_hits`).
+    hit applies Eq. 13; one that leaves the ball less than 1 mm/s faster than the plate ends the
+    run (NaN). Hits are searched in 16 pieces per window (:func:`lifter_lib.ball.hits.next_hits`).
 
     Parameters
     ----------
@@ -233,9 +218,8 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
         Crank speeds [rad/s], > 0; restitution (default 0.63).
     release_height, theta0 : float or array_like, optional
         Drop height [m] and crank angle at the release [rad] (default: the lowest point).
-    transient, keep, linkage, g, grid, rest_speed : optional
-        Bounces discarded, then kept; the slider-crank, gravity [m/s^2], pieces per window of
-        the hit search, rest speed [m/s].
+    transient, keep : int, optional
+        Bounces discarded, then kept.
 
     Returns
     -------
@@ -246,8 +230,8 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
     >>> open_loop_apexes([19.0], transient=100, keep=8).period.tolist()
     [1]
     """
-    lk, e, g, rest_speed, w, rh, th0, transient, keep, grid = _scan_inputs(
-        omegas, e, release_height, theta0, transient, keep, linkage, g, grid, rest_speed)
+    lk = Linkage()
+    e, w, rh, th0, transient, keep = _scan_inputs(lk, omegas, e, release_height, theta0, transient, keep)
     m = w.size
     tb, hb, vb = np.zeros(m), rh.copy(), np.zeros(m)  # the current flight of each run
     alive = np.ones(m, dtype=bool)
@@ -255,7 +239,7 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
     times = np.full((m, keep), np.nan)
 
     def gap(t, idx):
-        hh, vv = flight(hb[idx], vb[idx], t - tb[idx], g)
+        hh, vv = flight(hb[idx], vb[idx], t - tb[idx])
         y, v = plate_state(th0[idx] + w[idx] * t, w[idx], *lk.dims)
         return hh - (y - lk.y_min), vv - v
 
@@ -263,35 +247,31 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
         idx = np.nonzero(alive)[0]
         if idx.size == 0:
             break
-        tc = _next_open_loop_hit(gap, idx, tb[idx], hb[idx], vb[idx], lk.stroke, g, grid)
+        tc = _next_open_loop_hit(gap, idx, tb[idx], hb[idx], vb[idx], lk.stroke)
         alive[idx[np.isnan(tc)]] = False
         idx, tc = idx[~np.isnan(tc)], tc[~np.isnan(tc)]
         Yc, vpl = plate_state(th0[idx] + w[idx] * tc, w[idx], *lk.dims)
         Yc = Yc - lk.y_min
-        vout = impact(vpl, flight(hb[idx], vb[idx], tc - tb[idx], g)[1], e)
-        stuck = vout - vpl < rest_speed
+        vout = impact(vpl, flight(hb[idx], vb[idx], tc - tb[idx])[1], e)
+        stuck = vout - vpl < 1e-3
         alive[idx[stuck]] = False
         tb[idx], hb[idx], vb[idx] = tc, Yc, vout
         if k >= transient:
             good = idx[~stuck]
-            apex[good, k - transient] = Ball(g=g).apex(Yc[~stuck], vout[~stuck])
+            apex[good, k - transient] = Ball().apex(Yc[~stuck], vout[~stuck])
             times[good, k - transient] = tc[~stuck]
     apex[~alive] = np.nan
     return OpenLoopScan(w, apex, times, detect_period(apex), float(e), int(transient))
 
 
-def _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g, grid, rest_speed):
+def _scan_inputs(lk, omegas, e, release_height, theta0, transient, keep):
     """:func:`open_loop_apexes`'s arguments, checked and broadcast."""
-    lk = _linkage(linkage)
     e = require_finite("e", e)
     require(0.0 <= e <= 1.0, f"restitution e must be in [0, 1], got {e}")
-    g = require_positive("gravity g", g)
-    require(require_finite("rest_speed", rest_speed) >= 0, f"rest_speed must be >= 0, got {rest_speed}")
     w = np.atleast_1d(np.asarray(omegas, dtype=float))
     require(w.ndim == 1 and w.size >= 1 and bool(np.all(np.isfinite(w) & (w > 0))),
             "crank speeds must be a 1-d array of positive finite numbers")
-    transient, keep, grid = (require_int(name, n, lo, hi) for name, n, lo, hi in
-                             (("transient", transient, 0, 10**5), ("keep", keep, 2, 10**4), ("grid", grid, 1, 10**3)))
+    transient, keep = require_int("transient", transient, 0, 10**5), require_int("keep", keep, 2, 10**4)
     m = w.size
     rh = np.asarray(release_height, dtype=float)
     th0 = np.asarray(lk.theta_bottom if theta0 is None else theta0, dtype=float)
@@ -300,16 +280,16 @@ def _scan_inputs(omegas, e, release_height, theta0, transient, keep, linkage, g,
                 f"{name} must be one finite value or one per crank speed ({m})")
     rh, th0 = np.broadcast_to(rh, (m,)).copy(), np.broadcast_to(th0, (m,)).copy()
     require(bool(np.all(rh > lk.displacement(th0))), "the ball must be released above the plate")
-    return lk, e, g, float(rest_speed), w, rh, th0, transient, keep, grid
+    return e, w, rh, th0, transient, keep
 
 
-def _next_open_loop_hit(gap, idx, tb, h, v, S, g, grid):
+def _next_open_loop_hit(gap, idx, tb, h, v, S, grid=16):
     """Each run's next hit time (NaN if none): in the stroke just after the launch, else after the
     ball has come back into it. Candidate pieces of each window go, first one first, to the hit finder."""
-    t_up, t_in = Ball(g=g).above(h, v, S)  # the ball is above the stroke in between
+    t_up, t_in = Ball().above(h, v, S)  # the ball is above the stroke in between
     t_up = np.where(np.isinf(t_up), 0.0, t_up)  # never above: search from its return, i.e. now
     t_in = np.where(np.isinf(t_in), 0.0, t_in)
-    t_out = (v + np.sqrt(v * v + 2 * g * h)) / g  # the ball at the lowest point: met by then
+    t_out = (v + np.sqrt(v * v + 2 * G * h)) / G  # the ball at the lowest point: met by then
     found = np.full(idx.size, np.nan)
     frac = np.linspace(0.0, 1.0, grid + 1)
     for a, b in ((np.full(idx.size, 1e-9), t_up), (np.maximum(t_in, 1e-9), t_out)):
@@ -317,8 +297,8 @@ def _next_open_loop_hit(gap, idx, tb, h, v, S, g, grid):
         if todo.size == 0:
             continue
         taus = tb[todo, None] + a[todo, None] + (b - a)[todo, None] * frac[None, :]
-        G, D = gap(taus, idx[todo, None])
-        cand = (G[:, 1:] <= 0.0) | ((D[:, :-1] < 0.0) & (D[:, 1:] > 0.0))
+        gp, dp = gap(taus, idx[todo, None])
+        cand = (gp[:, 1:] <= 0.0) | ((dp[:, :-1] < 0.0) & (dp[:, 1:] > 0.0))
         while todo.size:
             has = cand.any(axis=1)
             todo, taus, cand = todo[has], taus[has], cand[has]
@@ -361,9 +341,9 @@ def period1_interval(omega, period) -> tuple[float, float]:
     return float(w[best[0]]), float(w[best[1]])
 
 
-def orbit_release(omega: float, e: float = 0.63, *, perturb: float = 0.02, linkage: Linkage | None = None,
-                  g: float = G) -> tuple[float, float]:
-    """A release that drops the ball onto the period-1 orbit, from ``1 + perturb`` times its apex.
+def orbit_release(omega: float, e: float = 0.63) -> tuple[float, float]:
+    """A release that drops the ball onto the paper's machine's period-1 orbit, from 2 % above its apex
+    (measured from the hit).
 
     Parameters
     ----------
@@ -371,30 +351,22 @@ def orbit_release(omega: float, e: float = 0.63, *, perturb: float = 0.02, linka
         Constant crank speed [rad/s].
     e : float
         Restitution coefficient.
-    perturb : float
-        Relative change of the apex height above the hit (> -1).
-    linkage : Linkage, optional
-        The machine (default the paper's).
-    g : float
-        Gravity [m/s^2].
 
     Returns
     -------
     (float, float)
         Release height [m] and initial crank angle [rad].
     """
-    lk = _linkage(linkage)
-    perturb = require_finite("perturb", perturb)
-    require(perturb > -1.0, f"perturb must be > -1, got {perturb}")
-    orbits = crank_period1(omega, e, 1, lk, g)
+    lk = Linkage()
+    orbits = crank_period1(omega, e, lk)
     if orbits:
         o = orbits[-1]  # the one past the fastest point
         th, Y, top = o.theta, o.hit_height, o.apex
     else:
         th = lk.theta_fastest
         Y = float(lk.displacement(th))
-        top = Ball(g=g).apex(Y, g * math.pi / omega)
-    h = Y + (top - Y) * (1.0 + perturb)
-    t_fall = math.sqrt(2 * (h - Y) / g)
+        top = Ball().apex(Y, G * math.pi / omega)
+    h = Y + (top - Y) * 1.02
+    t_fall = math.sqrt(2 * (h - Y) / G)
     return h, th - omega * t_fall
 

@@ -8,7 +8,6 @@ from functools import cache
 
 import numpy as np
 
-from ...ball import G
 from ...control.controller1 import Controller1Params
 from ...machine.linkage import Linkage
 from ...stability.bounce_map import LoopSetup, analyse_loop, bounce_map, orbit_guess
@@ -35,9 +34,7 @@ _UNSEEN_ORBITS = (
 
 def _hits(omega, e, lk, K_factor=1.0):
     """The library's period-1 hit angles (Y'(theta) omega^2 = K), with K scaled by ``K_factor``."""
-    K = K_factor * (1 - e) / (1 + e) * G * math.pi
-    return np.array([o.theta for o in crank_period1(omega * math.sqrt((1 - e) / (1 + e) * G * math.pi / K),
-                                                    e, 1, lk)])
+    return np.array([o.theta for o in crank_period1(omega / math.sqrt(K_factor), e, lk)])
 
 
 # the slips, each as the hit angles it would produce: (function of (omega, e, linkage), hint)
@@ -136,8 +133,6 @@ def ex7_unstable_gain_scale(answer) -> CheckResult:
                   hint="Scale Kp, Ki, Kpy, Kiy together (Hr = 0.25 m, crank units), compute "
                        "st.analyse_loop(...).spectral_radius and find where it crosses 1 (scipy.optimize.brentq, "
                        "or bisection); a scale where it is still below 1, or one from the plate units, is off.")
-
-
 
 
 # ----- Exercise 7.3: the student's bounce map ------------------------------------------------------
