@@ -224,12 +224,12 @@ def _polish(x_start, setup: LoopSetup, keep):
     return out
 
 
-def _fixed_point(setup: LoopSetup, start, keep, iterations: int = 30):
+def _fixed_point(setup: LoopSetup, start, keep):
     """Iterate the map, then polish; if that fails, continue from the loop without feedback, scaling
     the gains up to their values."""
     x, drop = start.copy(), [i for i in range(6) if i not in keep]
     try:
-        for _ in range(iterations):
+        for _ in range(30):
             xn = bounce_map(x, setup)
             xn[drop] = x[drop]
             done = np.max(np.abs(xn - x)) < 1e-13
@@ -244,7 +244,7 @@ def _fixed_point(setup: LoopSetup, start, keep, iterations: int = 30):
     c1 = setup.c1
     x = start.copy()
     zero = replace(setup, c1=c1.without_feedback())
-    for _ in range(iterations):
+    for _ in range(30):
         x = bounce_map(x, zero)
     x[4:] = 0.0
     for sc in np.linspace(0.05, 1.0, 20):

@@ -93,12 +93,10 @@ def holmes_window(e: float) -> tuple[float, float]:
 # ----- open control: the slider-crank at constant crank speed -----------------------------------
 @dataclass(frozen=True)
 class Period1Orbit:
-    """A period-1 orbit of the ball on the slider-crank turning at constant speed ``omega``."""
+    """A period-1 orbit of the ball on the slider-crank turning at a constant speed."""
 
-    omega: float
     theta: float
     hit_height: float
-    plate_speed: float
     plate_accel: float
     ball_speed: float
     apex: float
@@ -134,8 +132,7 @@ def crank_period1(omega: float, e: float = 0.63, linkage: Linkage | None = None)
         lam = np.linalg.eigvals(impact_jacobian(e, A))
         v = G * T / 2.0
         Y = float(lk.displacement(th))
-        out.append(Period1Orbit(omega, float(th), Y, float(lk.dheight(th)) * omega, A, v, Ball().apex(Y, v), lam,
-                                bool(np.max(np.abs(lam)) < 1.0)))
+        out.append(Period1Orbit(float(th), Y, A, v, Ball().apex(Y, v), lam, bool(np.max(np.abs(lam)) < 1.0)))
     return out
 
 
@@ -190,18 +187,12 @@ class OpenLoopScan:
         The apexes [m] and hit times [s] of the kept bounces, (m, keep); NaN once the ball is lost.
     period : np.ndarray
         Detected period (1, 2, 4, 8), 0 = none found, -1 = lost.
-    e : float
-        The restitution used (Eq. 13).
-    transient : int
-        Bounces left out before the kept ones.
     """
 
     omega: np.ndarray
     apex: np.ndarray
     hit_time: np.ndarray
     period: np.ndarray
-    e: float
-    transient: int
 
 
 def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, theta0=None,
@@ -261,7 +252,7 @@ def open_loop_apexes(omegas, *, e: float = 0.63, release_height: float = 0.15, t
             apex[good, k - transient] = Ball().apex(Yc[~stuck], vout[~stuck])
             times[good, k - transient] = tc[~stuck]
     apex[~alive] = np.nan
-    return OpenLoopScan(w, apex, times, detect_period(apex), float(e), int(transient))
+    return OpenLoopScan(w, apex, times, detect_period(apex))
 
 
 def _scan_inputs(lk, omegas, e, release_height, theta0, transient, keep):

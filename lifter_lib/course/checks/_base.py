@@ -60,12 +60,6 @@ def close_to(answer, expected, *, rel=1e-3, abs_=0.0, what="your answer", hint="
                               f"{hint}".strip())
 
 
-def tolerance(rel=0.0, abs_=0.0) -> str:
-    """``"(tolerance rel 0.001 and abs 0.02)"`` for a hint."""
-    return "(tolerance " + " and ".join(t for t in (f"rel {rel:g}" if rel else "", f"abs {abs_:g}" if abs_ else "")
-                                        if t) + ")"
-
-
 def number(name: str, answer, expected, *, rel: float, abs_: float = 0.0, what: str, hint: str = "",
            slips=()) -> CheckResult:
     """A numeric answer against ``expected``: says too large or too small, and the slip ``(value, hint)`` it matches."""

@@ -13,7 +13,7 @@ from ...machine.linkage import Linkage
 from ...stability.bounce_map import LoopSetup, analyse_loop, bounce_map, orbit_guess
 from ...stability.open_loop import crank_period1, crank_window
 from . import _student
-from ._base import CheckResult, close_to, compared, exercise, tolerance, verdict
+from ._base import CheckResult, compared, exercise, number, verdict
 
 # Cases the chapter never uses: (crank speed [rad/s], restitution, linkage). They include a speed
 # with no orbit (below the window), orbits on other linkages and restitutions, two orbits close
@@ -65,26 +65,15 @@ ex7_period1_hits = compared(
           "linkages, one with no orbit).")
 
 
-def _close(answer, expected, *, rel=0.0, abs_=0.0, what, hint):
-    """:func:`close_to` with the tolerance in its hint."""
-    return close_to(answer, expected, rel=rel, abs_=abs_, what=what, hint=f"{tolerance(rel, abs_)} {hint}")
-
-
 @exercise("7.2", "w_lowest")
-def ex7_lowest_crank_speed(answer_rad_s, e: float = 0.63) -> CheckResult:
-    """Exercise 7.2: the lowest constant crank speed with a period-1 orbit (one hit per revolution)."""
-    want = crank_window(e)[0]
-    hint = ("Period 1 needs Y'(θ) ω² = (1-e)/(1+e) g π somewhere on the rising branch; "
-            "Y' is largest at Linkage().theta_fastest.")
-    try:
-        a = float(answer_rad_s)
-    except (TypeError, ValueError):
-        a = None
-    if a is not None and math.isclose(a, want * math.sqrt(2.0), rel_tol=3e-3):
-        hint = "Likely: a factor 2 in the period (T = 2π/ω, the ball leaves at gT/2). " + hint
-    elif a is not None and math.isclose(a, want**2, rel_tol=3e-3):
-        hint = "Likely: ω² where ω belongs (take the square root). " + hint
-    return _close(answer_rad_s, want, rel=2e-3, what="the lowest crank speed [rad/s]", hint=hint)
+def ex7_lowest_crank_speed(answer_rad_s) -> CheckResult:
+    """Exercise 7.2: the lowest constant crank speed with a period-1 orbit (one hit per revolution, e = 0.63)."""
+    want = crank_window(0.63)[0]
+    return number("w_lowest", answer_rad_s, want, rel=2e-3, what="the lowest crank speed [rad/s]",
+                  hint="Period 1 needs Y'(θ) ω² = (1-e)/(1+e) g π somewhere on the rising branch; "
+                       "Y' is largest at Linkage().theta_fastest.",
+                  slips=[(want * math.sqrt(2.0), "a factor 2 in the period (T = 2π/ω, the ball leaves at gT/2)"),
+                         (want**2, "ω² where ω belongs (take the square root)")])
 
 
 @exercise("7.7", "window_long", wrong=lambda L2, window: [(L2, tuple(crank_window(0.63))), (L2, window[0]),
@@ -99,11 +88,10 @@ def ex7_crank_window(L2, window) -> CheckResult:
     want = crank_window(0.63, linkage=Linkage(L2=L2))
     if lo > hi:
         return verdict("give the lowest speed first, then the highest.", "")
-    hint = "st.crank_window(0.63, linkage=Linkage(L2=...)) gives both ends."
-    if np.allclose([lo, hi], crank_window(0.63), rtol=1e-3):
-        hint = "Likely: that is the window of the default rod (L2 = 0.2 m); pass linkage=Linkage(L2=0.3). " + hint
-    return _close([lo, hi], list(want), rel=1e-3, what=f"the window for L2 = {L2:g} m [rad/s]",
-                  hint=hint)
+    return number("window_long", [lo, hi], list(want), rel=1e-3, what=f"the window for L2 = {L2:g} m [rad/s]",
+                  hint="st.crank_window(0.63, linkage=Linkage(L2=...)) gives both ends.",
+                  slips=[(list(crank_window(0.63)), "that is the window of the default rod (L2 = 0.2 m); pass "
+                                                    "linkage=Linkage(L2=0.3)")])
 
 
 def _spectral_radius(scale: float) -> float:
@@ -128,7 +116,7 @@ def _unstable_scale() -> float:
 def ex7_unstable_gain_scale(answer) -> CheckResult:
     """Exercise 7.8: the common factor on all four of Section 5's gains (crank units) at which the
     bounce map (ideal Controller 2, Hr = 0.25 m) stops being stable (spectral radius 1)."""
-    return _close(answer, _unstable_scale(), abs_=0.02,
+    return number("scale_limit", answer, _unstable_scale(), rel=0.0, abs_=0.02,
                   what="the gain scale at the stability limit",
                   hint="Scale Kp, Ki, Kpy, Kiy together (Hr = 0.25 m, crank units), compute "
                        "st.analyse_loop(...).spectral_radius and find where it crosses 1 (scipy.optimize.brentq, "

@@ -11,7 +11,7 @@ import numpy as np
 from ...errors import require_positive
 from ...robustness import preset_with_gains, reach_bounces
 from ...sim.simulator import simulate
-from ._base import CheckResult, close_to, compared, exercise, verdict
+from ._base import CheckResult, compared, exercise, number, verdict
 
 
 # ----- Exercise 8.1: bounces until the apex settles -------------------------------------------
@@ -130,17 +130,14 @@ def ex8_tolerated_e_error(e_err, answer, tol: float = 0.01) -> CheckResult:
                        "reading starts.", "")
     below, above, bad = _tolerated(grid, require_positive("tol", tol))
     step = min((abs(a - b) for a, b in zip(sorted(grid), sorted(grid)[1:], strict=False) if abs(a - b) > 0), default=1.0)
-    hint = ("Read the row at gain scale 1 from e error 0 downwards (e_real below e) and stop at the first run that "
-            "is lost or never settles; the answer is the last error before it, as a positive number.")
     numeric = isinstance(answer, (int, float, np.integer, np.floating)) and not isinstance(answer, bool)
-    if numeric:
-        a = abs(float(answer))
-        if not math.isclose(a, below, abs_tol=1e-9) and math.isclose(a, above, abs_tol=1e-9):
-            hint = "Likely: that is the side above nominal (e_real above e); the question is the side below. " + hint
-        elif not math.isnan(bad) and math.isclose(a, bad, abs_tol=1e-9):
-            hint = "Likely: that is the first error that fails; the answer is the last one that passes. " + hint
-    return close_to(abs(float(answer)) if numeric else answer, below, rel=0.0, abs_=step / 4,
-                    what="the tolerated e error", hint=f"(tolerance {step / 4:g}, a quarter of your grid step) {hint}")
+    return number("tolerated", abs(float(answer)) if numeric else answer, below, rel=0.0, abs_=step / 4,
+                  what="the tolerated e error",
+                  hint="(The tolerance is a quarter of your grid step.) Read the row at gain scale 1 from e error 0 "
+                       "downwards (e_real below e) and stop at the first run that is lost or never settles; the answer "
+                       "is the last error before it, as a positive number.",
+                  slips=[(above, "that is the side above nominal (e_real above e); the question is the side below"),
+                         (bad, "that is the first error that fails; the answer is the last one that passes")])
 
 
 # ----- Exercise 8.3: the lowest voltage limit -------------------------------------------------
@@ -160,9 +157,8 @@ def ex8_lowest_voltage(answer_volts) -> CheckResult:
     """Exercise 8.3: the lowest voltage limit (a multiple of 10 V, scanning down from 150 V) at
     which Section 5's run keeps the ball for its 16 s."""
     want = _lowest_voltage()
-    hint = ("(tolerance: exact, a multiple of 10 V) Lower motor.u_max from 150 V in steps of 10 V (dataclasses.replace) "
-            "and keep the last value at which simulate(...).status is still 'lifting'.")
-    numeric = isinstance(answer_volts, (int, float, np.integer, np.floating)) and not isinstance(answer_volts, bool)
-    if numeric and math.isclose(float(answer_volts), want - 10.0):
-        hint = "Likely: that is the first limit at which the ball is lost; keep the last one that still lifts. " + hint
-    return close_to(answer_volts, want, rel=0.0, abs_=1e-9, what="the lowest voltage limit [V]", hint=hint)
+    return number("u_lowest", answer_volts, want, rel=0.0, abs_=1e-9, what="the lowest voltage limit [V]",
+                  hint="(It is exact, a multiple of 10 V.) Lower motor.u_max from 150 V in steps of 10 V (dataclasses.replace) and keep the last value "
+                       "at which simulate(...).status is still 'lifting'.",
+                  slips=[(want - 10.0, "that is the first limit at which the ball is lost; keep the last one that "
+                                       "still lifts")])
