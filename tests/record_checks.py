@@ -10,34 +10,39 @@ appends one JSON-ready record to the list that :func:`install` returns::
      "wrong": [{"args", "ok", "is_result", "message"}], # each wrong answer's verdict
      "error"}                                           # why the wrong answers could not be made
 
-The wrong answers are the check's own ``wrong_answers(*args)`` plus a value that is not a number,
-or by default the last argument (the answer) off by 10 % (by +1 where it is 0) and a value that is
-not a number. The wrapped check returns what the check returned, so the notebook runs as usual.
+The wrong answers are the exercise's in tests/check_wrong_answers.py, else the check's own slips
+(``wrong_answers(*args)``), plus a value that is not a number; or by default the last argument (the
+answer) off by 10 % (by +1 where it is 0) and a value that is not a number. The wrapped check returns what the check returned, so the notebook runs as usual.
 """
 
 from __future__ import annotations
 
 import functools
 import re
+import runpy
+from pathlib import Path
 
 import numpy as np
 
 NOT_A_NUMBER = "not a number"
+#: exercise -> its wrong answers (loaded by path: this file also runs in a notebook's kernel)
+WRONG = runpy.run_path(str(Path(__file__).with_name("check_wrong_answers.py")))["WRONG"]
 
 
 def wrong_calls(fn, args: tuple, kwargs: dict) -> list[tuple[tuple, dict]]:
     """The ``(args, kwargs)`` of the wrong answers of a call ``fn(*args, **kwargs)`` (module doc)."""
-    make = getattr(fn, "wrong_answers", None)
+    make = WRONG.get(getattr(fn, "exercise", None)) or getattr(fn, "wrong_answers", None)
     if make is not None:
         return [(tuple(w), {}) for w in make(*args, **kwargs)] + (
             [(args[:-1] + (NOT_A_NUMBER,), kwargs)] if args else [])
     if not args:
-        raise AssertionError("the check takes no positional answer; give it @wrong_answers(...)")
+        raise AssertionError("the check takes no positional answer; give it wrong answers in tests/check_wrong_answers.py")
     head, answer = args[:-1], args[-1]
     try:
         a = np.asarray(answer, dtype=float)
     except (TypeError, ValueError):
-        raise AssertionError(f"answer {answer!r} is not numeric; give the check @wrong_answers(...)") from None
+        raise AssertionError(f"answer {answer!r} is not numeric; give the check wrong answers in "
+                             "tests/check_wrong_answers.py") from None
     off = np.where(a == 0, a + 1.0, a * 1.1)
     off = float(off) if off.ndim == 0 else off
     return [(head + (off,), kwargs), (head + (NOT_A_NUMBER,), kwargs)]

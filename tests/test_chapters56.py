@@ -2,7 +2,7 @@
 loops' delays against the bounce map, what Fig. 11 needs to reach Hr, and the new figures.
 
 The checks are tried with the library's functions, with solutions written as a student would
-write them, with their own wrong answers (``@wrong_answers``) and with the same slips written as
+write them, with their own wrong answers (their slips) and with the same slips written as
 a student would make them (plain formulas, not built from the library).
 """
 

@@ -7,6 +7,8 @@ import re
 
 import numpy as np
 import pytest
+from check_wrong_answers import WRONG
+from check_wrong_answers import finder as frame_finder
 from instructor_support import NOTEBOOKS
 
 from lifter_lib.course import checks
@@ -37,8 +39,8 @@ def finder(x, rate, *, peak=False, hold_off=0.03, level=4.0):
     return np.array(times)
 
 
-def test_ex4_impacts_accepts_the_checks_finder_and_one_written_differently():
-    assert checks.check("4.1", _ch04._finder)
+def test_ex4_impacts_accepts_the_tests_finder_and_one_written_differently():
+    assert checks.check("4.1", frame_finder)
     res = checks.check("4.1", finder)
     assert res, res.message
 
@@ -60,7 +62,7 @@ def test_ex4_impacts_rejects_plausible_wrong_finders_naming_the_impact(wrong, wo
 
 
 def test_ex4_impacts_the_checks_own_wrong_answers_are_rejected():
-    for (wrong,) in _ch04.ex4_impacts.wrong_answers(None):
+    for (wrong,) in WRONG["4.1"](None):
         assert not checks.check("4.1", wrong)
 
 

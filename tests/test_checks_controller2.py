@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from check_wrong_answers import WRONG
 
 from lifter_lib.control import rhc
 from lifter_lib.control.min_energy import coefficients
@@ -91,7 +92,7 @@ def test_ex2_plan_lets_a_stub_raise():
 
 
 def test_ex2_plan_wrong_answers_are_all_rejected():
-    wrongs = _ch02.ex2_plan.wrong_answers(student_plan)
+    wrongs = WRONG["2.0"](student_plan)
     assert len(wrongs) >= 3
     for (w,) in wrongs:
         assert not checks.check("2.0", w)
@@ -219,7 +220,7 @@ def test_ex3_controller_lets_a_stub_raise():
 
 
 def test_ex3_controller_wrong_answers_are_all_rejected():
-    wrongs = _ch03.ex3_controller.wrong_answers(student_controller)
+    wrongs = WRONG["3.0"](student_controller)
     assert len(wrongs) >= 3
     for (w,) in wrongs:
         assert not checks.check("3.0", w)

@@ -10,9 +10,9 @@ again, right there, with wrong answers made from the call's own arguments. Then:
 * every numbered exercise's check is called, ``checks.check("N.M", ...)``, by at least one solution
   notebook of its own chapter (so a new chapter's checks are covered as soon as they exist);
 * each accepted call, repeated with wrong answers, is rejected with a message (not an exception).
-  The wrong answers are the check's own ``wrong_answers`` (made by the ``@exercise`` that registers
-  it) or, by default, the last argument off by 10 % (by +1
-  where it is 0); a value that is not a number is always tried as well.
+  The wrong answers are the exercise's in tests/check_wrong_answers.py, else the check's own slips
+  (``wrong_answers``, made by the ``@exercise`` that registers it) or, by default, the last argument
+  off by 10 % (by +1 where it is 0); a value that is not a number is always tried as well.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import re
 import numpy as np
 import pytest
 from instructor_support import repo_notebooks
-from record_checks import NOT_A_NUMBER, wrong_calls
+from record_checks import NOT_A_NUMBER, WRONG, wrong_calls
 
 from lifter_lib.course.checks._base import EXERCISES, close_to, exercise
 
@@ -70,18 +70,25 @@ def test_default_wrong_answers_perturb_the_last_argument():
     assert wrongs[1][0] == (0.3, NOT_A_NUMBER)
     assert wrong_calls(ex0_plain, (0.0,), {})[0][0] == (1.0,)
     assert np.allclose(wrong_calls(ex0_plain, (np.array([1.0, 2.0]),), {})[0][0][0], [1.1, 2.2])
-    with pytest.raises(AssertionError, match="wrong_answers"):
+    with pytest.raises(AssertionError, match="wrong answers"):
         wrong_calls(ex0_plain, ("a string answer",), {})
 
 
-def test_exercise_decorator_registers_the_check_and_its_wrong_answers():
+def test_exercise_decorator_registers_the_check_and_its_slips_as_wrong_answers():
+    def slip(n):
+        return n + 1
+
     try:
-        @exercise("0.1", "n", wrong=lambda n, answer: [(n, answer + 1)])
-        def ex0_demo(n, answer):
-            return close_to(answer, n, what="n")
+        @exercise("0.1", "n", slips=[(slip, "one too many")])
+        def ex0_demo(fn):
+            return close_to(fn(3), 3, what="n")
 
         assert EXERCISES["0.1"] is ex0_demo and ex0_demo.what == "n"
-        assert ex0_demo(3, 3) and not ex0_demo(*ex0_demo.wrong_answers(3, 3)[0])
-        assert wrong_calls(ex0_demo, (3, 3), {}) == [((3, 4), {}), ((3, NOT_A_NUMBER), {})]
+        assert ex0_demo(lambda n: n) and not ex0_demo(*ex0_demo.wrong_answers(None)[0])
+        assert wrong_calls(ex0_demo, (None,), {}) == [((slip,), {}), ((NOT_A_NUMBER,), {})]
     finally:
         EXERCISES.pop("0.1", None)
+
+
+def test_the_wrong_answers_table_names_registered_exercises():
+    assert set(WRONG) <= set(EXERCISES)

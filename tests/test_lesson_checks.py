@@ -89,7 +89,7 @@ def test_period1_check_accepts_a_sampled_root_finder():
 @pytest.mark.parametrize("i, words", [(0, "upside down"), (1, "a factor 2"), (2, "a factor 1/2"),
                                        (3, "e where"), (4, "degrees")])
 def test_period1_check_names_each_slip(i, words):
-    wrong = _ch07.ex7_period1_hits.wrong_answers(period1_hits)[i][0]
+    wrong = _ch07._SLIPS[i][0]
     res = checks.check("7.1", wrong)
     assert not res and words in res.message
 

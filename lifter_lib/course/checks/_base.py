@@ -82,21 +82,19 @@ def number(name: str, answer, expected, *, rel: float, abs_: float = 0.0, what: 
 EXERCISES: dict = {}
 
 
-def exercise(key: str, what: str | None, wrong=None, slips=None):
-    """Decorator: register the check of Exercise ``key``; ``wrong`` (or ``slips``, each a wrong
-    function) makes its wrong answers, ``wrong(*args)`` -> argument tuples it must reject."""
+def exercise(key: str, what: str | None, slips=None):
+    """Decorator: register the check of Exercise ``key``; its ``slips`` (each a wrong function and its
+    hint) are the wrong answers it must reject, ``fn.wrong_answers(*args)`` -> argument tuples."""
     def register(fn):
         fn.exercise, fn.what = key, what
         if slips is not None:
             fn.wrong_answers = lambda *args, **kwargs: [(s,) for s, _ in slips]
-        elif wrong is not None:
-            fn.wrong_answers = wrong
         EXERCISES[key] = fn
         return fn
     return register
 
 
-def compared(key: str, name: str, cases, reference, *, right: str, slips=(), wrong=None, **options):
+def compared(key: str, name: str, cases, reference, *, right: str, slips=(), **options):
     """Register the check of Exercise ``key``: the student's function ``name`` against ``reference`` on
     ``cases`` (:func:`_student.first_failure`, with ``options``); ``right`` may say ``{n}``, the number of cases."""
     def run(fn) -> CheckResult:
@@ -105,7 +103,7 @@ def compared(key: str, name: str, cases, reference, *, right: str, slips=(), wro
             failure = _student.first_failure(fn, todo, reference, name=name, slips=slips, **options)
         return verdict(failure, right.format(n=len(todo)))
     run.__name__ = run.__qualname__ = f"check_{key}"
-    return exercise(key, name, slips=None if wrong else slips, wrong=wrong)(run)
+    return exercise(key, name, slips=slips)(run)
 
 
 def check(exercise: str, *args, **kwargs) -> CheckResult:

@@ -49,7 +49,7 @@ def _reference(theta, L, L1, L2):
     return plate_motion(theta, 0.0, 0.0, L, L1, L2)[0]
 
 
-@exercise("1.1", "plate_height", wrong=lambda fn: [(slip,) for slip, _ in _SLIPS] + [(lambda th, L, L1, L2: 0.0 * th,)])
+@exercise("1.1", "plate_height", slips=_SLIPS)
 def ex1_plate_height(fn) -> CheckResult:
     """Exercise 1.1: the student's Eq. 1, ``fn(theta, L, L1, L2)`` -> height of P above the shaft [m]."""
     with np.errstate(all="ignore"):
@@ -97,7 +97,7 @@ def ex1_longer_rod_stroke(L2, answer_m) -> CheckResult:
                          (2 * k.L1, "that is the limit 2 L1 of a very long rod, not this rod's stroke")])
 
 
-@exercise("1.5", "a_mid", wrong=lambda omega, answer: [(omega, -answer), (omega, answer * 1.1), (omega, answer / omega)])
+@exercise("1.5", "a_mid")
 def ex1_accel_at_middle(omega, answer_m_s2) -> CheckResult:
     """Exercise 1.5: the plate's acceleration [m/s^2] at the middle of the stroke on the rising
     branch, with the crank at a constant ``omega`` [rad/s] (Eq. 1 differentiated twice)."""

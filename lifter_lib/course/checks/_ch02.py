@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...control.min_energy import MinEnergyPlan, coefficients, plan_input, plan_state
+from ...control.min_energy import MinEnergyPlan, coefficients, plan_state
 from ...control.rhc import FIG7, open_loop
 from ...machine.motor import Motor
 from . import _student
@@ -116,7 +116,7 @@ def _first_failure(plan):
     return None
 
 
-@exercise("2.0", "plan", wrong=lambda plan: [(_plan_printed_c2,), (_plan_a_not_a2,), (_plan_no_a_in_u,), (_plan_frozen,)])
+@exercise("2.0", "plan")
 def ex2_plan(plan) -> CheckResult:
     """Chapter 2, your plan: ``plan(x0, xf, T, a)`` against Eqs. 6-8 (corrected) on unseen cases."""
     with np.errstate(all="ignore"):
@@ -126,7 +126,7 @@ def ex2_plan(plan) -> CheckResult:
                    "plant to the target.")
 
 
-# ----- plausible wrong plans (tests/test_exercises.py and tests/test_checks_controller2.py) -------
+# ----- plausible wrong plans, each with its hint ---------------------------------------------------
 def _plan_from(c_fn, u_factor_fn):
     def plan(x0, xf, T, a=1.0):
         C1, C2 = c_fn(x0, xf, T, a)
@@ -157,12 +157,6 @@ _SLIPS = (
     (_plan_from(_lib_c, lambda a: a * a), "your input has a^2 where it needs a: u = -a (C1 t + C2) (Eq. 7's a^2 "
                                           "is a u)."),
 )
-
-
-def _plan_frozen(x0, xf, T, a=1.0):
-    """A plan whose function works for floats only (``float(t)``): fails on arrays of times."""
-    C1, C2 = _lib_c(x0, xf, T, a)
-    return lambda t: (float(plan_input(C1, C2, float(t), a)), *plan_state(x0[0], x0[1], C1, C2, float(t), a))
 
 
 # ----- exercises -----------------------------------------------------------------------------------

@@ -185,7 +185,7 @@ def _first_failure(controller):
     return None
 
 
-@exercise("3.0", "rh_controller", wrong=lambda c: [(_never_replans,), (_full_horizon,), (_start_hold,), (_clock_from_t0,)])
+@exercise("3.0", "rh_controller")
 def ex3_controller(rh_controller) -> CheckResult:
     """Exercise 3.0: your Controller 2, the generator ``rh_controller`` (see the module docstring)."""
     with np.errstate(all="ignore"):
@@ -193,30 +193,6 @@ def ex3_controller(rh_controller) -> CheckResult:
     return verdict(failure, f"your controller matches the library's Controller 2 to {LOOP_RTOL:g} on {len(_cases())} "
                    "unseen settings (all three schemes, both holds, other plants and model gains, a start "
                    "after 0, a target time off the sample grid).")
-
-
-# ----- plausible wrong controllers (tests/test_exercises.py and tests/test_checks_ch01_03.py) -----
-def _never_replans(t0, x0, yT, vT, t_final, *, scheme="shrinking", **kw):
-    """Plans once, whatever the scheme."""
-    kw.pop("dh", None), kw.pop("N", None)
-    return (yield from _library_controller(t0, x0, yT, vT, t_final, scheme="classical", **kw))
-
-
-def _full_horizon(t0, x0, yT, vT, t_final, *, scheme="shrinking", N=4, dh=None, **kw):
-    """The shrinking scheme re-plans over the full horizon (it is then the constant horizon, dh = T/N)."""
-    if scheme == "shrinking":
-        scheme, dh = "constant", (t_final - t0) / N
-    return (yield from _library_controller(t0, x0, yT, vT, t_final, scheme=scheme, N=N, dh=dh, **kw))
-
-
-def _start_hold(t0, x0, yT, vT, t_final, *, hold="mid", **kw):
-    """Holds the value at the start of the sample whatever ``hold`` asks."""
-    return (yield from _library_controller(t0, x0, yT, vT, t_final, hold="start", **kw))
-
-
-def _clock_from_t0(t0, x0, yT, vT, t_final, **kw):
-    """Starts its clock at 0 instead of t0: right when t0 = 0, a shorter horizon otherwise."""
-    return (yield from _library_controller(0.0, x0, yT, vT, t_final - t0, **kw))
 
 
 # ----- exercises -----------------------------------------------------------------------------------
@@ -243,7 +219,7 @@ def _fig7_error_percent(N: int) -> float:
     return 100.0 * abs(FIG7.shrinking(N=N).final_speed_error) / FIG7.vT
 
 
-@exercise("3.2", "smallest", wrong=lambda percent, answer: [(percent, answer - 1), (percent, answer + 1), (percent, 2 * answer)])
+@exercise("3.2", "smallest")
 def ex3_smallest_N(percent, answer) -> CheckResult:
     """Exercise 3.2: the smallest division number N for which the shrinking horizon ends Fig. 7
     within ``percent`` % of the target speed (alpha = 0.3, mid-sample hold)."""

@@ -32,27 +32,6 @@ def _drop_cases():
     return cases
 
 
-def _finder(x, rate, *, onset=True, hold_off=0.03, level=4.0):
-    """A plain finder (the check's own, for its wrong answers and tests): the rms of the first
-    difference in 0.5 ms frames, a threshold ``level`` times its median, a hold-off, and the first
-    sample of the burst above a fifth of its peak (or the peak itself with ``onset=False``)."""
-    d = np.diff(np.asarray(x, float))
-    hop = max(1, round(0.0005 * rate))
-    n = d.size // hop
-    env = np.sqrt(np.mean(d[: n * hop].reshape(n, hop) ** 2, axis=1))
-    sigma = np.median(env)
-    times, last = [], -np.inf
-    for f in np.flatnonzero(env > level * sigma):
-        if f * hop / rate - last < hold_off:
-            continue
-        i0 = max(0, (f - 1) * hop)
-        a = np.abs(d[i0:(f + 1) * hop + round(0.002 * rate)])
-        k = i0 + int(np.argmax(a > max(4 * sigma, 0.2 * a.max())) if onset else np.argmax(a))
-        times.append(k / rate)
-        last = times[-1]
-    return np.array(times)
-
-
 def _first_wrong_impact(got, true):
     """The first missed, extra or misplaced impact: (kind, expected time or None, student's or None)."""
     used = np.zeros(got.size, bool)
@@ -92,9 +71,7 @@ def _impact_hint(kind, t_true, t_got, true):
     return "yours is early: the onset search starts in the noise; ask for a sample well above the noise's rms"
 
 
-@exercise("4.1", "my_impacts", wrong=lambda fn: [(lambda x, r: _finder(x, r, onset=False),),
-                                                  (lambda x, r: _finder(x, r, hold_off=0.01),),
-                                                  (lambda x, r: _finder(x, r, level=40.0),)])
+@exercise("4.1", "my_impacts")
 def ex4_impacts(fn) -> CheckResult:
     """Exercise 4.1 (§4.2): the student's ``fn(x, rate) -> impact times [s]`` on synthesized drops
     it has not seen: every true impact found once, within :data:`ONSET_TOLERANCE_S`, nothing else."""

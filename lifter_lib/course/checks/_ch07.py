@@ -57,10 +57,7 @@ def _sorted_angles(out):
 
 # Exercise 7.1: fn(omega, e, linkage) -> the crank angles [rad] of the period-1 hits, in any order
 ex7_period1_hits = compared(
-    "7.1", "period1_hits", [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS], _hits, slips=_SLIPS,
-    wrong=lambda fn: [(slip,) for slip, _ in _SLIPS] + [
-        (lambda w, e, lk: np.array([]),), (lambda w, e, lk: np.r_[_hits(w, e, lk), _hits(w, e, lk) + 2 * np.pi],)],
-    rel=0.0, abs_=1e-6, what="the hit angles [rad] (one per period-1 hit, on the rising branch)", convert=_sorted_angles,
+    "7.1", "period1_hits", [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS], _hits, slips=_SLIPS, rel=0.0, abs_=1e-6, what="the hit angles [rad] (one per period-1 hit, on the rising branch)", convert=_sorted_angles,
     right="the period-1 hits match the library in {n} cases you had not seen (other speeds, restitutions and "
           "linkages, one with no orbit).")
 
@@ -76,8 +73,7 @@ def ex7_lowest_crank_speed(answer_rad_s) -> CheckResult:
                          (want**2, "ω² where ω belongs (take the square root)")])
 
 
-@exercise("7.7", "window_long", wrong=lambda L2, window: [(L2, tuple(crank_window(0.63))), (L2, window[0]),
-                                                        (L2, (window[0], window[1] * 1.05)), (L2, (window[1], window[0]))])
+@exercise("7.7", "window_long")
 def ex7_crank_window(L2, window) -> CheckResult:
     """Exercise 7.7: the stable open-loop window (lowest, highest crank speed [rad/s]) for a rod
     of length ``L2`` [m] (real e = 0.63, one hit per revolution)."""
@@ -158,7 +154,7 @@ _TURN_SLIPS = tuple((lambda x, s, k=k: bounce_map(x, s) + np.r_[2 * math.pi * k,
 # Exercise 7.3: fn(x, setup) -> the state at the next hit (the bounce map with an ideal Controller 2)
 ex7_bounce_map = compared(
     "7.3", "my_bounce_map", _map_cases, bounce_map, slips=_MAP_SLIPS + _TURN_SLIPS,
-    wrong=lambda fn: [(slip,) for slip, _ in _MAP_SLIPS], rel=1e-7, abs_=1e-8, what="the state at the next hit",
+    rel=1e-7, abs_=1e-8, what="the state at the next hit",
     right="your map gives the library's next state on {n} states and setups you had not seen (other Hr, real e "
           "and gains, sums that are not zero).")
 
@@ -244,12 +240,12 @@ def _jacobian_right(f, x, h=1e-6):
 
 
 _JACOBIAN_SLIPS = (
-    (lambda f, x: _jacobian_right(f, x).T,
+    (lambda f, x, h=1e-6: _jacobian_right(f, x).T,
      "rows and columns are swapped: row i holds the derivatives of output i, column j those with respect to x[j] "
      "(np.column_stack of the difference columns, or J[:, j] = ...)"),
-    (lambda f, x: 2 * _jacobian_right(f, x),
+    (lambda f, x, h=1e-6: 2 * _jacobian_right(f, x),
      "central differences divide by 2 h (x + h and x - h are 2 h apart)"),
-    (lambda f, x: 0.5 * _jacobian_right(f, x),
+    (lambda f, x, h=1e-6: 0.5 * _jacobian_right(f, x),
      "a one-sided difference (f(x + h) - f(x)) is divided by h, a central one by 2 h"),
 )
 
@@ -257,7 +253,7 @@ _JACOBIAN_SLIPS = (
 # Exercise 7.4: fn(f, x, h=1e-6) -> the Jacobian J[i, j] = d f_i / d x_j by finite differences
 ex7_jacobian = compared(
     "7.4", "jacobian", _jacobian_cases, _jacobian_reference, slips=_JACOBIAN_SLIPS, rel=1e-4, abs_=1e-6,
-    wrong=lambda fn: [(lambda f, x, h=1e-6, s=slip: s(f, x),) for slip, _ in _JACOBIAN_SLIPS], what="the Jacobian",
+    what="the Jacobian",
     right="your Jacobian matches on a linear map, a nonlinear one and the bounce map of a setup you had not seen "
           "(against the library's analysis of it).")
 
@@ -315,10 +311,7 @@ def _closed_loop(tf):
     return p / p[0]
 
 
-@exercise("7.6", "time_loop", wrong=lambda fn: [
-    (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), gT * Kp], [1, -1, 0, 0], dt),),
-    (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), -gT * Kp], [1, -1, 0], dt),),
-    (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), -gT * Kp], [1, -1, 0, 0]),)])
+@exercise("7.6", "time_loop")
 def ex7_time_loop(fn) -> CheckResult:
     """Exercise 7.6: the student's ``fn(gT, Kp, Ki, dt)`` -> the time loop's open-loop transfer
     function ``L(z)`` (python-control, discrete with sample time ``dt``) whose closed loop

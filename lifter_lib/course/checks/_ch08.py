@@ -115,8 +115,7 @@ def _tolerated(e_err: tuple, tol: float = 0.01) -> tuple[float, float, float]:
     return below, above, bad
 
 
-@exercise("8.2", "tolerated", wrong=lambda e_err, answer, *a, **k: [
-    (e_err, answer + 0.05), (e_err, answer + 0.02 if answer < 0.08 else answer - 0.02), (e_err, "a lot")])
+@exercise("8.2", "tolerated")
 def ex8_tolerated_e_error(e_err, answer, tol: float = 0.01) -> CheckResult:
     """Exercise 8.2: the largest error in e *below* nominal (e_real = e - d, as a positive d) up to
     which every run of your map's grid at gain scale 1 keeps the ball and settles within ``tol``
@@ -152,7 +151,7 @@ def _lowest_voltage(step: float = 10.0, top: float = 150.0) -> float:
     return u
 
 
-@exercise("8.3", "u_lowest", wrong=lambda answer: [(answer + 10.0,), (answer - 10.0,), ("fifty",)])
+@exercise("8.3", "u_lowest")
 def ex8_lowest_voltage(answer_volts) -> CheckResult:
     """Exercise 8.3: the lowest voltage limit (a multiple of 10 V, scanning down from 150 V) at
     which Section 5's run keeps the ball for its 16 s."""
