@@ -65,12 +65,11 @@ def book_notebook(executed, source, name: str, binder: str | None = None):
     live = f"live in JupyterLab (`jupyter lab notebooks/{name}`) or {where}"
     notes = {True: f"*Above: this view's first figure, from the executed chapter. Its sliders are {live}.*",
              False: f"*This widget needs a running kernel: it is {live}.*"}
-    cells = []
+    executed, cells = copy.deepcopy(executed), []
     for cell in executed.cells:
         cell_tags = tags(cell)
         if DISCUSSION_TAG in cell_tags:
             continue
-        cell = copy.deepcopy(cell)
         cells.append(cell)
         if cell.cell_type != "code":
             continue
@@ -84,7 +83,6 @@ def book_notebook(executed, source, name: str, binder: str | None = None):
         if any("Progress" not in o.data.get("text/plain", "") for o in views):
             figure = any("image/png" in o.get("data", {}) for o in cell.outputs)
             cells.append(nbformat.v4.new_markdown_cell(notes[figure]))
-    executed = copy.deepcopy(executed)
     executed.cells = cells
     executed.metadata.pop("widgets", None)
     return executed

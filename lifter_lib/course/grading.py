@@ -72,9 +72,10 @@ def nbgrader_notebook(nb, name: str = "notebook"):
     import nbformat
 
     _, regions = student_notebook(nb, name)  # the same refusals as student-version (markers, exercises)
+    nb = copy.deepcopy(nb)
     unique = _id_maker()
     cells, model = [], None  # model: the discussions of the answer cell being filled
-    for i, cell in enumerate(copy.deepcopy(nb).cells):
+    for i, cell in enumerate(nb.cells):
         cell_tags = tags(cell)
         if DISCUSSION_TAG in cell_tags:
             if model is None:
@@ -102,7 +103,6 @@ def nbgrader_notebook(nb, name: str = "notebook"):
             tcell.metadata["nbgrader"] = _meta(unique(f"{check or cell.id}-test"), grade=True, locked=True,
                                                points=TEST_POINTS)
             cells.append(tcell)
-    nb = copy.deepcopy(nb)
     nb.cells = cells
     nb.metadata.pop("widgets", None)
     return nb, regions

@@ -105,17 +105,6 @@ def ex4_impacts(fn) -> CheckResult:
                    f"{ONSET_TOLERANCE_S * 1e3:g} ms of the true onset.")
 
 
-def _drop_test_first_impact():
-    data = DATA_DIR
-    truth = json.loads((data / "drop_test.json").read_text())
-    t1 = float(detect_impacts(load_recording(data / "drop_test.wav")).times[0])
-    return t1, truth["release_time_s"], truth["drop_height_m"]
-
-
-def _real_recording_times():
-    return detect_impacts(load_recording(DATA_DIR / "real" / "pingpong.wav")).times
-
-
 def _e_interval_cases():
     """Impact-time sequences the student's function has not seen: geometric intervals with timing
     noise, several lengths and e, an increasing offset (the regression must not care), and one
@@ -184,7 +173,7 @@ def _as_list(out):
 def ex4_total_bounce_time(answer_s) -> CheckResult:
     """Exercise 4.3: how long the real ball bounces after the first impact of the run, predicted from
     e and T(0) by the geometric series T(0) (1 + e + e^2 + ...) = T(0) / (1 - e)."""
-    r = restitution(_real_recording_times())
+    r = restitution(detect_impacts(load_recording(DATA_DIR / "real" / "pingpong.wav")).times)
     expected = r.intervals[0] / (1 - r.estimate)
     return close_to(answer_s, expected, rel=3e-3, what="the total bouncing time [s]",
                     hint="Use e (the regression estimate) and the first interval T(0) of the run that "
@@ -209,7 +198,8 @@ def ex4_echo_delay_ms(answer_ms) -> CheckResult:
 def ex4_g_from_fall(answer_mps2) -> CheckResult:
     """Exercise 4.5: g from the fall time (release to first detected impact) and the drop height of
     the synthesized drop test, ignoring drag."""
-    t1, t0, h = _drop_test_first_impact()
-    expected = 2 * h / (t1 - t0) ** 2
+    truth = json.loads((DATA_DIR / "drop_test.json").read_text())
+    t1 = float(detect_impacts(load_recording(DATA_DIR / "drop_test.wav")).times[0])
+    expected = 2 * truth["drop_height_m"] / (t1 - truth["release_time_s"]) ** 2
     return close_to(answer_mps2, expected, rel=2e-3, what="g from the fall [m/s²]",
                     hint="Fall from rest without drag: h = g t²/2, with t = first detected impact − release time.")
