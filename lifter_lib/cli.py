@@ -183,8 +183,7 @@ def _print_run(name: str, result, phases) -> None:
 
 def _cmd_simulate(args) -> int:
     """The ``simulate`` subcommand: a preset run, as a table or JSON, and its plot."""
-    from .output import figure_target
-    from .report import _json_safe
+    from .output import _json_safe, figure_target
     from .sim.presets import preset
     from .sim.simulator import simulate
     from .sim.summaries import phase_summaries

@@ -7,11 +7,14 @@ leaves nothing half-written.
 from __future__ import annotations
 
 import errno
+import math
 import os
 import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from .errors import LifterError
 
@@ -32,6 +35,17 @@ class OutputTarget:
     def written(self) -> str:
         """``"PATH"``, or ``"PATH (NOTE)"`` when the name given was changed."""
         return f"{self.path} ({self.note})" if self.note else str(self.path)
+
+
+def _json_safe(v):
+    """``v`` with every NaN or infinite number as None (JSON has neither), tuples as lists."""
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_json_safe(x) for x in v]
+    return v
 
 
 def _default_mode() -> int:
@@ -84,7 +98,7 @@ def file_target(path, force: bool = False, *, what: str = "output", fmt: str = "
     return OutputTarget(p, fmt, bool(force), note)
 
 
-def figure_target(path, force: bool = False, *, what: str = "--plot") -> OutputTarget:
+def figure_target(path, force: bool = False) -> OutputTarget:
     """Check a figure destination before any work starts; its format is the extension's.
 
     Parameters
@@ -93,19 +107,17 @@ def figure_target(path, force: bool = False, *, what: str = "--plot") -> OutputT
         The name given (e.g. the ``--plot`` value).
     force : bool
         Allow replacing an existing file.
-    what : str
-        The option's name, for messages.
 
     Returns
     -------
     OutputTarget
     """
-    name = _check_name(path, what)
+    name = _check_name(path, "--plot")
     if os.path.exists(name) and not os.path.isdir(name) and not os.path.isfile(name):
-        raise LifterError(f"{what} {name} is not a regular file (a device or a pipe); give the name of a new "
+        raise LifterError(f"--plot {name} is not a regular file (a device or a pipe); give the name of a new "
                           f"or existing file, e.g. plot.{DEFAULT_FIGURE_FORMAT}")
     if name.endswith(("/", os.sep)) or os.path.isdir(name):
-        raise LifterError(f"{what} {name} is a folder; give a file name, e.g. "
+        raise LifterError(f"--plot {name} is a folder; give a file name, e.g. "
                           f"{os.path.join(name, 'plot.' + DEFAULT_FIGURE_FORMAT)}")
     suffix = Path(name).suffix
     note = ""
@@ -115,9 +127,9 @@ def figure_target(path, force: bool = False, *, what: str = "--plot") -> OutputT
     else:
         fmt = suffix[1:].lower()
         if fmt not in FIGURE_FORMATS:
-            raise LifterError(f"{what} {name}: unknown figure format {suffix!r}; use one of "
+            raise LifterError(f"--plot {name}: unknown figure format {suffix!r}; use one of "
                               + ", ".join("." + f for f in FIGURE_FORMATS))
-    return file_target(name, force, what=what, fmt=fmt, note=note)
+    return file_target(name, force, what="--plot", fmt=fmt, note=note)
 
 
 def _commit(tmp: str, final: Path, force: bool) -> None:

@@ -13,8 +13,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .control.rhc import FIG6, FIG7
 from .course.chapters import DATA_DIR
 from .errors import LifterError, require
+from .machine.linkage import Linkage
+from .output import _json_safe
+from .robustness import integral_gain_scale
+from .sim.presets import preset
+from .sim.simulator import simulate
+from .sim.summaries import phase_peak_errors
+from .sound import analyze
+from .stability.fits import map_vs_simulator
+from .stability.open_loop import crank_window, open_loop_apexes, orbit_release, period1_interval
 
 #: a value within this fraction of its rule's threshold makes the verdict "borderline"
 BORDERLINE = 0.10
@@ -57,17 +67,6 @@ class Rule:
         """The rule as JSON-ready values (a NaN or infinite number becomes None)."""
         return {"quantity": self.quantity, "value": _json_safe(self.value), "op": self.op,
                 "threshold": _json_safe(self.threshold), "passes": self.passes, "near_threshold": self.near}
-
-
-def _json_safe(v):
-    """``v`` with every NaN or infinite number as None (JSON has neither), tuples as lists."""
-    if isinstance(v, (float, np.floating)):
-        return float(v) if math.isfinite(v) else None
-    if isinstance(v, dict):
-        return {k: _json_safe(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_json_safe(x) for x in v]
-    return v
 
 
 @dataclass(frozen=True)
@@ -127,8 +126,6 @@ class Claim:
 
 
 def _chapter1() -> list[Claim]:
-    from .machine.linkage import Linkage
-
     k = Linkage()
     return [Claim.judged("stroke_m", 0.0579, round(k.stroke, 6),
                          [Rule("|stroke - 0.0579 m| [m]", abs(k.stroke - 0.0579), "<=", 1e-4)],
@@ -137,8 +134,6 @@ def _chapter1() -> list[Claim]:
 
 
 def _chapter3() -> list[Claim]:
-    from .control.rhc import FIG6, FIG7
-
     hold = "mid"  # the unbiased hold (Chapter 3); "start" is shown there as a sensitivity
     ol6, rh6 = FIG6.open_loop(hold), FIG6.shrinking(hold=hold)
     r4, r10 = FIG7.shrinking(N=4, hold=hold), FIG7.shrinking(N=10, hold=hold)
@@ -186,8 +181,6 @@ def _unmet(id: str, paper, what: str, note: str = "", chapter: str = "04") -> Cl
 
 
 def _chapter4() -> list[Claim]:
-    from .sound import analyze
-
     wav = DATA_DIR / "drop_test.wav"
     r = analyze(wav).restitution if wav.exists() else None
     if not wav.exists():
@@ -229,9 +222,6 @@ def _chapter4() -> list[Claim]:
 
 
 def _chapter5() -> list[Claim]:
-    from .sim.presets import preset
-    from .sim.simulator import simulate
-
     r = simulate(preset("open-loop"))
     last = r.collisions.apex[-10:]
     spread = float(np.max(last) - np.min(last))
@@ -244,10 +234,6 @@ def _chapter5() -> list[Claim]:
 
 
 def _chapter6() -> list[Claim]:
-    from .sim.presets import preset
-    from .sim.simulator import simulate
-    from .sim.summaries import phase_peak_errors
-
     claims: list[Claim] = []
     errs: dict[str, list[float]] = {}
     statement = {"fig9": "short of Hr", "fig10": "closer to Hr, still short", "fig11": "reaches Hr"}
@@ -295,8 +281,6 @@ def _chapter6() -> list[Claim]:
 
 def _fig11_integral_gain_scale() -> Claim:
     """What Fig. 11 would need: the smallest common factor on Ki and Kiy that reaches Hr in each phase."""
-    from .robustness import integral_gain_scale
-
     sc = integral_gain_scale()
     b = sc.base.c1
     about = (f"the smallest common factor s on Ki and Kiy (grid {sc.factors[0]:g}, {sc.factors[1]:g}, ..., "
@@ -319,9 +303,6 @@ def _fig11_integral_gain_scale() -> Claim:
 
 
 def _chapter7() -> list[Claim]:
-    from .stability.fits import map_vs_simulator
-    from .stability.open_loop import crank_window, open_loop_apexes, orbit_release, period1_interval
-
     m = map_vs_simulator()
     claims = [Claim.judged(
         "controller1_map_vs_sim_max_eig_error", "(not in the paper)", round(m.max_error, 4),

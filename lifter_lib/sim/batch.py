@@ -37,9 +37,6 @@ class BatchResult:
     lost_time: np.ndarray
     lost_code: np.ndarray
 
-    def __len__(self) -> int:
-        return len(self.n_hits)
-
     def collisions(self, i: int) -> Collisions:
         """Run ``i``'s collision table, in the scalar simulator's form."""
         n = int(self.n_hits[i])
