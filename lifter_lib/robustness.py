@@ -58,16 +58,14 @@ def reach_bounces(apex, time, hr_col, Hr: float, t_from: float, tol: float) -> f
 
 @dataclass(frozen=True)
 class MapResult:
-    """A success map over a grid of two parameters (arrays shaped (len(y), len(x)))."""
+    """A success map over the grids ``x`` and ``y`` of two parameters, arrays shaped (len(y), len(x)): the
+    ball ``kept``, its ``error`` Hr - steady apex [m], and ``success`` (kept, and within 1 cm of Hr)."""
 
     x: np.ndarray
     y: np.ndarray
-    x_name: str
-    y_name: str
     kept: np.ndarray
     error: np.ndarray
     success: np.ndarray
-    tol: float
 
 
 SPECIAL_NAMES = ("gain_scale", "a_ratio", "e_error")  #: the grid names :func:`success_maps` adds to :func:`vary`'s
@@ -99,7 +97,7 @@ def _grid_fields(base: LiftingSetup, x_name: str, x, y_name: str, y, fixed: dict
     return x, y, per, X.shape
 
 
-def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None) -> list[MapResult]:
+def success_maps(base: LiftingSetup, grids, *, progress=None) -> list[MapResult]:
     """Success maps over grids of two per-run fields, from one batch (its cost per sample is shared).
 
     Parameters
@@ -110,8 +108,6 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
         ``(x_name, x, y_name, y)`` or ``(x_name, x, y_name, y, fixed)`` per map: the names of two
         fields :func:`~lifter_lib.sim.vary` accepts (or ``gain_scale``, ``a_ratio``, ``e_error``),
         their grids, and a dict of other per-run fields the same for every run.
-    tol : float, optional
-        Success: the ball is kept and the steady error is within ``tol`` [m].
     progress : callable, optional
         ``progress(done, total)``.
 
@@ -123,21 +119,16 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
     base = replace(base, a_model=float(base.a_model or base.motor.a))
     specs, setups = [], []
     for g in grids:
-        x_name, x, y_name, y = g[:4]
-        x, y, per, shape = _grid_fields(base, x_name, x, y_name, y, g[4] if len(g) > 4 else {})
+        x, y, per, shape = _grid_fields(base, *g[:4], g[4] if len(g) > 4 else {})
         runs = vary(base, **per)
-        specs.append((x, y, x_name, y_name, shape, len(setups), len(runs)))
+        specs.append((x, y, shape, len(setups), len(runs)))
         setups.extend(runs)
     B = simulate_batch(setups, progress=progress)
     _, hr, t_from, t_end = _phase_windows(base)[-1]
     err = hr - B.steady_apex(t_from, t_end)
     kept = ~B.lost
-    ok = kept & (np.abs(err) <= tol)
-    out = []
-    for x, y, x_name, y_name, shape, i0, n in specs:
-        part = (v[i0:i0 + n].reshape(shape) for v in (kept, err, ok))
-        out.append(MapResult(x, y, x_name, y_name, *part, tol))
-    return out
+    ok = kept & (np.abs(err) <= 0.01)
+    return [MapResult(x, y, *(v[i0:i0 + n].reshape(shape) for v in (kept, err, ok))) for x, y, shape, i0, n in specs]
 
 
 def model_error_table(*, gains: dict | None = None) -> list[dict]:

@@ -135,12 +135,7 @@ def _slips(scheme, plant, t0, x0, yT, vT, t_final, kw):
                 "you hold the plan's value at the start of each sample; hold = 'mid' asks for its value at the "
                 "middle, s + ts/2" if other == "start" else
                 "hold = 'start' asks for the plan's value at the start of each sample (you used the middle)"))
-    runs = []
-    for k, hint in out:
-        k = dict(k)
-        sch = k.pop("scheme", scheme)
-        runs.append((_reference(sch, plant, t0, x0, yT, vT, t_final, k), hint))
-    return runs
+    return [(_reference(k.pop("scheme", scheme), plant, t0, x0, yT, vT, t_final, k), hint) for k, hint in out]
 
 
 def _instants(t: np.ndarray) -> str:
