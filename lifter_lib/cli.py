@@ -12,6 +12,7 @@ import os
 import sys
 
 from .errors import LifterError
+from .output import _json_safe, figure_target, save_figure
 
 
 class _Parser(argparse.ArgumentParser):
@@ -113,8 +114,6 @@ def _save_plot(plot, draw, dpi: int) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .output import save_figure
-
     fig = draw()
     save_figure(fig, plot, dpi=dpi)
     plt.close(fig)
@@ -122,7 +121,6 @@ def _save_plot(plot, draw, dpi: int) -> None:
 
 def _cmd_analyze(args) -> int:
     """The ``analyze`` subcommand (Chapter 4); exit code 1 when no e was estimated."""
-    from .output import figure_target
     from .sound import analyze
 
     channel = _parse_channel(args.channel)
@@ -183,7 +181,6 @@ def _print_run(name: str, result, phases) -> None:
 
 def _cmd_simulate(args) -> int:
     """The ``simulate`` subcommand: a preset run, as a table or JSON, and its plot."""
-    from .output import _json_safe, figure_target
     from .sim.presets import preset
     from .sim.simulator import simulate
     from .sim.summaries import phase_summaries

@@ -9,10 +9,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .ball.flight import Ball
 from .errors import LifterError, require, require_finite, require_positive
 from .sim.batch import PER_RUN, PER_RUN_C1, PER_RUN_MOTOR, simulate_batch, vary
 from .sim.presets import preset
-from .sim.simulator import LiftingSetup
+from .sim.simulator import LiftingSetup, simulate
 from .sim.summaries import _phase_windows
 from .stability.bounce_map import LoopSetup, analyse_loop
 
@@ -146,8 +147,6 @@ def model_error_table(*, gains: dict | None = None) -> list[dict]:
         over its last 2 s) and ``bounces_<Hr>`` (see :func:`reach_bounces`, within 1 cm of Hr); NaN
         where lost.
     """
-    from .sim.simulator import simulate
-
     rows = []
     for name, s, delay in _model_error_cases(preset_with_gains(gains)):
         if delay:
@@ -167,8 +166,6 @@ def model_error_table(*, gains: dict | None = None) -> list[dict]:
 
 def _model_error_cases(base: LiftingSetup) -> list:
     """``(name, setup, input delay in samples)`` of each case of :func:`model_error_table`."""
-    from .ball.flight import Ball
-
     return [
         ("none (Section 5: e error -0.02 only)", base, 0),
         ("air drag (C_d 0.47, 2.7 g, 40 mm)", replace(base, ball=Ball(drag=True)), 0),

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LifterError
+from ..sim import simulate
 from .chapters import read_notebook
 from .checks._student import NotSolvedYet
 
@@ -218,8 +219,6 @@ class Parts:
     def run(self, setup, plate, **parts):
         """``simulate(setup, plate=plate)`` on the student's machine, ``parts`` replacing some of it;
         a part that fails, or returns what the simulator cannot use, is named (:class:`PartNotReady`)."""
-        from ..sim import simulate
-
         machine = {**self.machine()[0], **parts}
         try:
             return simulate(setup, plate=plate, **machine)

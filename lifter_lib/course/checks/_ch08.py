@@ -10,6 +10,7 @@ import numpy as np
 
 from ...errors import require_positive
 from ...robustness import preset_with_gains, reach_bounces
+from ...sim.batch import simulate_batch, vary
 from ...sim.simulator import simulate
 from ._base import CheckResult, compared, exercise, number, verdict
 
@@ -83,8 +84,6 @@ ex8_settle_bounces = compared(
 def _settled_row(e_err: tuple, tol: float) -> np.ndarray:
     """Whether each run of paper §5's 16 s scenario with e_real = e + e_err keeps the ball and settles
     within ``tol`` of 0.4 m after the switch at 8 s (library's count), batched."""
-    from ...sim.batch import simulate_batch, vary
-
     base = preset_with_gains()
     B = simulate_batch(vary(base, e_real=[base.c1.e + d for d in e_err]))
     ok = np.zeros(len(e_err), dtype=bool)
