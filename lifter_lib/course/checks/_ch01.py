@@ -45,15 +45,11 @@ def _cases():
     return singles + [dict(zip(names, (_UNSEEN_THETAS, *dims), strict=True)) for dims in _UNSEEN_LINKAGES]
 
 
-def _reference(theta, L, L1, L2):
-    return plate_motion(theta, 0.0, 0.0, L, L1, L2)[0]
-
-
 @exercise("1.1", "plate_height", slips=_SLIPS)
 def ex1_plate_height(fn) -> CheckResult:
     """Exercise 1.1: the student's Eq. 1, ``fn(theta, L, L1, L2)`` -> height of P above the shaft [m]."""
     with np.errstate(all="ignore"):
-        failure = _student.first_failure(fn, _cases(), _reference, name="plate_height", rel=0.0, abs_=1e-12,
+        failure = _student.first_failure(fn, _cases(), plate_height, name="plate_height", rel=0.0, abs_=1e-12,
                                          slips=_SLIPS, what="the height [m]")
     if failure and "theta = [" in failure and ("raised" in failure or "shape" in failure):
         failure += " Use numpy (np.sin, np.arccos) so that theta may be an array of angles."
