@@ -148,11 +148,8 @@ def _cmd_analyze(args) -> int:
 
 def _simulate_overrides(args) -> dict:
     """Check simulate's options before any work; return the preset overrides they ask for."""
-    from .sim.presets import PRESETS
     from .sim.simulator import MAX_DURATION
 
-    if args.preset not in PRESETS:
-        raise LifterError(f"unknown preset {args.preset!r}; choose one of {', '.join(PRESETS)}")
     over = {}
     if args.duration is not None:
         if not (math.isfinite(args.duration) and 0 < args.duration <= MAX_DURATION):
