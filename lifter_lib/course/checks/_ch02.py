@@ -70,11 +70,6 @@ def _matches(got, ref, rtol):
     return bool(np.all(np.abs(got - ref) <= rtol * _scales(ref)[:, None]))
 
 
-def _slip_values(x0, xf, T, a, t):
-    """The (u, y, v) the likely mistakes give, with their hint."""
-    return [(np.stack(wrong(x0, xf, T, a)(t)), hint) for wrong, hint in _SLIPS]
-
-
 def _drive_nominal(plan, x0, xf, T, a, n=2000):
     """The student's input held at mid-sample on the alpha = 0 plant a/s^2: the state at T."""
     ts = T / n
@@ -96,7 +91,7 @@ def _first_failure(plan):
         ref = np.stack(_reference(x0, xf, T, a, t))
         if _matches(got, ref, PLAN_RTOL):
             continue
-        hint = next((h for slip, h in _slip_values(x0, xf, T, a, t) if _matches(got, slip, 1e-6)),
+        hint = next((h for slip, h in _SLIPS if _matches(got, np.stack(slip(x0, xf, T, a)(t)), 1e-6)),
                     "check u(0) = -a C2, y(0) = y0, y(T) = yT, v(T) = vT")
         q, k = np.unravel_index(np.argmax(np.abs(got - ref) / _scales(ref)[:, None]), got.shape)
         name = "uyv"[q]
