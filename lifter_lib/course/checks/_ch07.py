@@ -120,16 +120,11 @@ def ex7_unstable_gain_scale(answer) -> CheckResult:
 
 
 # ----- Exercise 7.3: the student's bounce map ------------------------------------------------------
-def _map_states(setup):
-    """States of the map the chapter never uses: the drag-free orbit of ``setup``, perturbed, with
-    sums that are not zero."""
-    x = orbit_guess(setup)
-    return (x + np.array([0.004, 0.3, 0.02, -0.004, 0.01, -0.002]),
-            x + np.array([-0.003, -0.4, -0.03, 0.006, -0.02, 0.003]))
-
-
 def _map_cases():
-    return [{"x": x, "setup": s} for s in _UNSEEN_LOOPS for x in _map_states(s)]
+    """States of the map the chapter never uses: each unseen setup's drag-free orbit, perturbed, with
+    sums that are not zero."""
+    dx = (np.array([0.004, 0.3, 0.02, -0.004, 0.01, -0.002]), np.array([-0.003, -0.4, -0.03, 0.006, -0.02, 0.003]))
+    return [{"x": orbit_guess(s) + d, "setup": s} for s in _UNSEEN_LOOPS for d in dx]
 
 
 _MAP_SLIPS = (
