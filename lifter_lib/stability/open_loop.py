@@ -33,18 +33,18 @@ def _linkage(linkage) -> Linkage:
 
 
 # ----- open control: the general result -------------------------------------------------------
-def schaal_atkeson_bounds(e: float, g: float = G) -> tuple[float, float]:
+def schaal_atkeson_bounds(e: float) -> tuple[float, float]:
     """Plate accelerations at the hit [m/s^2], ``(-2 g (1 + e^2) / (1 + e)^2, 0)``, between which
     period-1 bouncing is stable for a restitution e in (0, 1) (Schaal and Atkeson 1993; from Eq. 13).
 
     >>> round(schaal_atkeson_bounds(0.65)[0], 2)
     -10.25
     """
-    e, g = _check_e(e), require_positive("gravity g", g)
-    return -2.0 * g * (1.0 + e * e) / (1.0 + e) ** 2, 0.0
+    e = _check_e(e)
+    return -2.0 * G * (1.0 + e * e) / (1.0 + e) ** 2, 0.0
 
 
-def impact_jacobian(e: float, plate_accel, g: float = G) -> np.ndarray:
+def impact_jacobian(e: float, plate_accel) -> np.ndarray:
     """Jacobian of the impact map (hit time, outgoing speed) about a period-1 orbit (Eq. 13).
 
     Parameters
@@ -53,8 +53,6 @@ def impact_jacobian(e: float, plate_accel, g: float = G) -> np.ndarray:
         Restitution coefficient.
     plate_accel : float or array_like
         Plate acceleration [m/s^2] at the hit.
-    g : float
-        Gravity [m/s^2].
 
     Returns
     -------
@@ -62,12 +60,12 @@ def impact_jacobian(e: float, plate_accel, g: float = G) -> np.ndarray:
         Shape ``plate_accel.shape + (2, 2)``.
     """
     A = np.asarray(plate_accel, dtype=float)
-    c = (1.0 + e) / g
+    c = (1.0 + e) / G
     J = np.empty(A.shape + (2, 2))
     J[..., 0, 0] = 1.0
     J[..., 0, 1] = c
     J[..., 1, 0] = (1.0 + e) * A
-    J[..., 1, 1] = e * e + (1.0 + e) ** 2 * A / g
+    J[..., 1, 1] = e * e + (1.0 + e) ** 2 * A / G
     return J
 
 
