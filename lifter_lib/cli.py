@@ -12,6 +12,7 @@ import os
 import sys
 
 from .errors import LifterError
+from .output import _json_safe, figure_target, save_figure
 
 
 class _Parser(argparse.ArgumentParser):
@@ -113,8 +114,6 @@ def _save_plot(plot, draw, dpi: int) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .output import save_figure
-
     fig = draw()
     save_figure(fig, plot, dpi=dpi)
     plt.close(fig)
@@ -122,7 +121,6 @@ def _save_plot(plot, draw, dpi: int) -> None:
 
 def _cmd_analyze(args) -> int:
     """The ``analyze`` subcommand (Chapter 4); exit code 1 when no e was estimated."""
-    from .output import figure_target
     from .sound import analyze
 
     channel = _parse_channel(args.channel)
@@ -150,11 +148,8 @@ def _cmd_analyze(args) -> int:
 
 def _simulate_overrides(args) -> dict:
     """Check simulate's options before any work; return the preset overrides they ask for."""
-    from .sim.presets import PRESETS
     from .sim.simulator import MAX_DURATION
 
-    if args.preset not in PRESETS:
-        raise LifterError(f"unknown preset {args.preset!r}; choose one of {', '.join(PRESETS)}")
     over = {}
     if args.duration is not None:
         if not (math.isfinite(args.duration) and 0 < args.duration <= MAX_DURATION):
@@ -183,8 +178,6 @@ def _print_run(name: str, result, phases) -> None:
 
 def _cmd_simulate(args) -> int:
     """The ``simulate`` subcommand: a preset run, as a table or JSON, and its plot."""
-    from .output import figure_target
-    from .report import _json_safe
     from .sim.presets import preset
     from .sim.simulator import simulate
     from .sim.summaries import phase_summaries

@@ -9,10 +9,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .ball.flight import Ball
 from .errors import LifterError, require, require_finite, require_positive
 from .sim.batch import PER_RUN, PER_RUN_C1, PER_RUN_MOTOR, simulate_batch, vary
 from .sim.presets import preset
-from .sim.simulator import LiftingSetup
+from .sim.simulator import LiftingSetup, simulate
+from .sim.summaries import _phase_windows
 from .stability.bounce_map import LoopSetup, analyse_loop
 
 #: Controller 1's gains (the names ``gains`` may set).
@@ -55,24 +57,16 @@ def reach_bounces(apex, time, hr_col, Hr: float, t_from: float, tol: float) -> f
     return float(bad[-1] + 1) if bad[-1] < idx.size - 3 else math.nan
 
 
-def _phase_windows(s: LiftingSetup) -> list[tuple[float, float, float, float]]:
-    """Per phase of ``s``: its start [s], its Hr [m] and its last 2 s, (from, to) [s]."""
-    ends = [t for t, _ in s.hr[1:]] + [s.duration]
-    return [(t0, h, max(t0, t1 - 2.0), t1) for (t0, h), t1 in zip(s.hr, ends, strict=True)]
-
-
 @dataclass(frozen=True)
 class MapResult:
-    """A success map over a grid of two parameters (arrays shaped (len(y), len(x)))."""
+    """A success map over the grids ``x`` and ``y`` of two parameters, arrays shaped (len(y), len(x)): the
+    ball ``kept``, its ``error`` Hr - steady apex [m], and ``success`` (kept, and within 1 cm of Hr)."""
 
     x: np.ndarray
     y: np.ndarray
-    x_name: str
-    y_name: str
     kept: np.ndarray
     error: np.ndarray
     success: np.ndarray
-    tol: float
 
 
 SPECIAL_NAMES = ("gain_scale", "a_ratio", "e_error")  #: the grid names :func:`success_maps` adds to :func:`vary`'s
@@ -104,7 +98,7 @@ def _grid_fields(base: LiftingSetup, x_name: str, x, y_name: str, y, fixed: dict
     return x, y, per, X.shape
 
 
-def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None) -> list[MapResult]:
+def success_maps(base: LiftingSetup, grids, *, progress=None) -> list[MapResult]:
     """Success maps over grids of two per-run fields, from one batch (its cost per sample is shared).
 
     Parameters
@@ -115,8 +109,6 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
         ``(x_name, x, y_name, y)`` or ``(x_name, x, y_name, y, fixed)`` per map: the names of two
         fields :func:`~lifter_lib.sim.vary` accepts (or ``gain_scale``, ``a_ratio``, ``e_error``),
         their grids, and a dict of other per-run fields the same for every run.
-    tol : float, optional
-        Success: the ball is kept and the steady error is within ``tol`` [m].
     progress : callable, optional
         ``progress(done, total)``.
 
@@ -128,41 +120,33 @@ def success_maps(base: LiftingSetup, grids, *, tol: float = 0.01, progress=None)
     base = replace(base, a_model=float(base.a_model or base.motor.a))
     specs, setups = [], []
     for g in grids:
-        x_name, x, y_name, y = g[:4]
-        x, y, per, shape = _grid_fields(base, x_name, x, y_name, y, g[4] if len(g) > 4 else {})
+        x, y, per, shape = _grid_fields(base, *g[:4], g[4] if len(g) > 4 else {})
         runs = vary(base, **per)
-        specs.append((x, y, x_name, y_name, shape, len(setups), len(runs)))
+        specs.append((x, y, shape, len(setups), len(runs)))
         setups.extend(runs)
     B = simulate_batch(setups, progress=progress)
     _, hr, t_from, t_end = _phase_windows(base)[-1]
     err = hr - B.steady_apex(t_from, t_end)
     kept = ~B.lost
-    ok = kept & (np.abs(err) <= tol)
-    out = []
-    for x, y, x_name, y_name, shape, i0, n in specs:
-        part = (v[i0:i0 + n].reshape(shape) for v in (kept, err, ok))
-        out.append(MapResult(x, y, x_name, y_name, *part, tol))
-    return out
+    ok = kept & (np.abs(err) <= 0.01)
+    return [MapResult(x, y, *(v[i0:i0 + n].reshape(shape) for v in (kept, err, ok))) for x, y, shape, i0, n in specs]
 
 
-def model_error_table(*, gains: dict | None = None, tol: float = 0.01) -> list[dict]:
+def model_error_table(*, gains: dict | None = None) -> list[dict]:
     """The Robustness chapter's table: does Controller 1 still reach Hr under each model error, and how fast?
 
     Parameters
     ----------
     gains : dict, optional
         Controller 1's gains by name, replacing Section 5's (e.g. :data:`DESIGNED_GAINS`).
-    tol : float, optional
-        The band around Hr for the bounce counts [m].
 
     Returns
     -------
     list of dict
         Per case: ``case``, ``status``, ``reason``, and for each phase ``error_<Hr>`` (Hr - mean apex
-        over its last 2 s) and ``bounces_<Hr>`` (see :func:`reach_bounces`); NaN where lost.
+        over its last 2 s) and ``bounces_<Hr>`` (see :func:`reach_bounces`, within 1 cm of Hr); NaN
+        where lost.
     """
-    from .sim.simulator import simulate
-
     rows = []
     for name, s, delay in _model_error_cases(preset_with_gains(gains)):
         if delay:
@@ -175,15 +159,13 @@ def model_error_table(*, gains: dict | None = None, tol: float = 0.01) -> list[d
         for t0, h, t_from, t1 in _phase_windows(s):
             m = (c.apex_time >= t_from) & (c.apex_time <= t1)
             row[f"error_{h:g}"] = float(h - np.mean(c.apex[m])) if (np.any(m) and not lost) else math.nan
-            row[f"bounces_{h:g}"] = reach_bounces(c.apex, c.time, c.Hr, h, t0, tol) if not lost else math.nan
+            row[f"bounces_{h:g}"] = reach_bounces(c.apex, c.time, c.Hr, h, t0, 0.01) if not lost else math.nan
         rows.append(row)
     return rows
 
 
 def _model_error_cases(base: LiftingSetup) -> list:
     """``(name, setup, input delay in samples)`` of each case of :func:`model_error_table`."""
-    from .ball.flight import Ball
-
     return [
         ("none (Section 5: e error -0.02 only)", base, 0),
         ("air drag (C_d 0.47, 2.7 g, 40 mm)", replace(base, ball=Ball(drag=True)), 0),
@@ -218,7 +200,6 @@ class GainScaleScan:
 
     factors: np.ndarray
     errors: np.ndarray
-    lost: np.ndarray
     hr: tuple
     reached: np.ndarray
     factor: float | None
@@ -251,7 +232,7 @@ def scale_integral_gains(setup: LiftingSetup, factor: float) -> LiftingSetup:
     return replace(setup, c1=replace(setup.c1, Ki=factor * setup.c1.Ki, Kiy=factor * setup.c1.Kiy))
 
 
-def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, step: float = 0.05,
+def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01,
                         max_factor: float = 15.0) -> GainScaleScan:
     """The smallest common factor on Ki and Kiy with which each phase of the run ends at Hr (Fig. 11).
 
@@ -261,8 +242,8 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
         The run to scale (default: Section 5's, ``preset("fig11")``).
     tol : float, optional
         Allowed |Hr - mean apex| as a fraction of Hr.
-    step, max_factor : float, optional
-        The grid of factors: 1, 1 + step, ... up to max_factor.
+    max_factor : float, optional
+        The grid of factors: 1, 1.05, ... up to max_factor (at most 51).
 
     Returns
     -------
@@ -270,10 +251,9 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
     """
     s = preset("fig11") if base is None else base
     require(s.c1.Ki != 0.0 or s.c1.Kiy != 0.0, "both integral gains are zero: no factor can change them")
-    tol, step, max_factor = require_positive("tol", tol), require_positive("step", step), require_finite("max_factor", max_factor)
-    require(max_factor >= 1.0, f"max_factor must be >= 1, got {max_factor:g}")
-    require((max_factor - 1.0) / step <= 1000, f"step = {step:g} gives more than 1000 factors up to max_factor")
-    factors = np.round(np.arange(1.0, max_factor + step / 2, step), 10)
+    tol, max_factor = require_positive("tol", tol), require_finite("max_factor", max_factor)
+    require(1.0 <= max_factor <= 51.0, f"max_factor must be in [1, 51], got {max_factor:g}")
+    factors = np.round(np.arange(1.0, max_factor + 0.025, 0.05), 10)
     B = simulate_batch(vary(s, Ki=factors * s.c1.Ki, Kiy=factors * s.c1.Kiy))
     phases = _phase_windows(s)
     errors = np.column_stack([h - B.steady_apex(t_from, t1) for _, h, t_from, t1 in phases])
@@ -288,7 +268,7 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01, 
             eig = {h: analyse_loop(LoopSetup(Hr=h, e_real=s.e_real, c1=c1)).eigenvalues for h in hr}
         except LifterError:  # no fixed point: the map gives no eigenvalues (the row then does not hold)
             eig = {}
-    return GainScaleScan(factors, errors, B.lost.copy(), hr, reached, factor, tol, eig, s)
+    return GainScaleScan(factors, errors, hr, reached, factor, tol, eig, s)
 
 
 __all__ = ["DESIGNED_GAINS", "integral_gain_scale", "model_error_table", "reach_bounces", "success_maps"]

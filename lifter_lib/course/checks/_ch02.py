@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...control.min_energy import MinEnergyPlan, coefficients, plan_input, plan_state
+from ...control.min_energy import MinEnergyPlan, coefficients, plan_state
 from ...control.rhc import FIG7, open_loop
 from ...machine.motor import Motor
 from . import _student
@@ -70,11 +70,6 @@ def _matches(got, ref, rtol):
     return bool(np.all(np.abs(got - ref) <= rtol * _scales(ref)[:, None]))
 
 
-def _slip_values(x0, xf, T, a, t):
-    """The (u, y, v) the likely mistakes give, with their hint."""
-    return [(np.stack(wrong(x0, xf, T, a)(t)), hint) for wrong, hint in _SLIPS]
-
-
 def _drive_nominal(plan, x0, xf, T, a, n=2000):
     """The student's input held at mid-sample on the alpha = 0 plant a/s^2: the state at T."""
     ts = T / n
@@ -96,7 +91,7 @@ def _first_failure(plan):
         ref = np.stack(_reference(x0, xf, T, a, t))
         if _matches(got, ref, PLAN_RTOL):
             continue
-        hint = next((h for slip, h in _slip_values(x0, xf, T, a, t) if _matches(got, slip, 1e-6)),
+        hint = next((h for slip, h in _SLIPS if _matches(got, np.stack(slip(x0, xf, T, a)(t)), 1e-6)),
                     "check u(0) = -a C2, y(0) = y0, y(T) = yT, v(T) = vT")
         q, k = np.unravel_index(np.argmax(np.abs(got - ref) / _scales(ref)[:, None]), got.shape)
         name = "uyv"[q]
@@ -116,7 +111,7 @@ def _first_failure(plan):
     return None
 
 
-@exercise("2.0", "plan", wrong=lambda plan: [(_plan_printed_c2,), (_plan_a_not_a2,), (_plan_no_a_in_u,), (_plan_frozen,)])
+@exercise("2.0", "plan")
 def ex2_plan(plan) -> CheckResult:
     """Chapter 2, your plan: ``plan(x0, xf, T, a)`` against Eqs. 6-8 (corrected) on unseen cases."""
     with np.errstate(all="ignore"):
@@ -126,7 +121,7 @@ def ex2_plan(plan) -> CheckResult:
                    "plant to the target.")
 
 
-# ----- plausible wrong plans (tests/test_exercises.py and tests/test_checks_controller2.py) -------
+# ----- plausible wrong plans, each with its hint ---------------------------------------------------
 def _plan_from(c_fn, u_factor_fn):
     def plan(x0, xf, T, a=1.0):
         C1, C2 = c_fn(x0, xf, T, a)
@@ -157,12 +152,6 @@ _SLIPS = (
     (_plan_from(_lib_c, lambda a: a * a), "your input has a^2 where it needs a: u = -a (C1 t + C2) (Eq. 7's a^2 "
                                           "is a u)."),
 )
-
-
-def _plan_frozen(x0, xf, T, a=1.0):
-    """A plan whose function works for floats only (``float(t)``): fails on arrays of times."""
-    C1, C2 = _lib_c(x0, xf, T, a)
-    return lambda t: (float(plan_input(C1, C2, float(t), a)), *plan_state(x0[0], x0[1], C1, C2, float(t), a))
 
 
 # ----- exercises -----------------------------------------------------------------------------------

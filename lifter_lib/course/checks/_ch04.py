@@ -32,27 +32,6 @@ def _drop_cases():
     return cases
 
 
-def _finder(x, rate, *, onset=True, hold_off=0.03, level=4.0):
-    """A plain finder (the check's own, for its wrong answers and tests): the rms of the first
-    difference in 0.5 ms frames, a threshold ``level`` times its median, a hold-off, and the first
-    sample of the burst above a fifth of its peak (or the peak itself with ``onset=False``)."""
-    d = np.diff(np.asarray(x, float))
-    hop = max(1, round(0.0005 * rate))
-    n = d.size // hop
-    env = np.sqrt(np.mean(d[: n * hop].reshape(n, hop) ** 2, axis=1))
-    sigma = np.median(env)
-    times, last = [], -np.inf
-    for f in np.flatnonzero(env > level * sigma):
-        if f * hop / rate - last < hold_off:
-            continue
-        i0 = max(0, (f - 1) * hop)
-        a = np.abs(d[i0:(f + 1) * hop + round(0.002 * rate)])
-        k = i0 + int(np.argmax(a > max(4 * sigma, 0.2 * a.max())) if onset else np.argmax(a))
-        times.append(k / rate)
-        last = times[-1]
-    return np.array(times)
-
-
 def _first_wrong_impact(got, true):
     """The first missed, extra or misplaced impact: (kind, expected time or None, student's or None)."""
     used = np.zeros(got.size, bool)
@@ -92,9 +71,7 @@ def _impact_hint(kind, t_true, t_got, true):
     return "yours is early: the onset search starts in the noise; ask for a sample well above the noise's rms"
 
 
-@exercise("4.1", "my_impacts", wrong=lambda fn: [(lambda x, r: _finder(x, r, onset=False),),
-                                                  (lambda x, r: _finder(x, r, hold_off=0.01),),
-                                                  (lambda x, r: _finder(x, r, level=40.0),)])
+@exercise("4.1", "my_impacts")
 def ex4_impacts(fn) -> CheckResult:
     """Exercise 4.1 (§4.2): the student's ``fn(x, rate) -> impact times [s]`` on synthesized drops
     it has not seen: every true impact found once, within :data:`ONSET_TOLERANCE_S`, nothing else."""
@@ -126,17 +103,6 @@ def ex4_impacts(fn) -> CheckResult:
         return verdict(f"on {where}: {said}. Likely: {_impact_hint(kind, t_true, t_got, true)}.", "")
     return verdict(None, f"every impact of {len(cases)} drops you had not seen is found, once, within "
                    f"{ONSET_TOLERANCE_S * 1e3:g} ms of the true onset.")
-
-
-def _drop_test_first_impact():
-    data = DATA_DIR
-    truth = json.loads((data / "drop_test.json").read_text())
-    t1 = float(detect_impacts(load_recording(data / "drop_test.wav")).times[0])
-    return t1, truth["release_time_s"], truth["drop_height_m"]
-
-
-def _real_recording_times():
-    return detect_impacts(load_recording(DATA_DIR / "real" / "pingpong.wav")).times
 
 
 def _e_interval_cases():
@@ -207,7 +173,7 @@ def _as_list(out):
 def ex4_total_bounce_time(answer_s) -> CheckResult:
     """Exercise 4.3: how long the real ball bounces after the first impact of the run, predicted from
     e and T(0) by the geometric series T(0) (1 + e + e^2 + ...) = T(0) / (1 - e)."""
-    r = restitution(_real_recording_times())
+    r = restitution(detect_impacts(load_recording(DATA_DIR / "real" / "pingpong.wav")).times)
     expected = r.intervals[0] / (1 - r.estimate)
     return close_to(answer_s, expected, rel=3e-3, what="the total bouncing time [s]",
                     hint="Use e (the regression estimate) and the first interval T(0) of the run that "
@@ -232,7 +198,8 @@ def ex4_echo_delay_ms(answer_ms) -> CheckResult:
 def ex4_g_from_fall(answer_mps2) -> CheckResult:
     """Exercise 4.5: g from the fall time (release to first detected impact) and the drop height of
     the synthesized drop test, ignoring drag."""
-    t1, t0, h = _drop_test_first_impact()
-    expected = 2 * h / (t1 - t0) ** 2
+    truth = json.loads((DATA_DIR / "drop_test.json").read_text())
+    t1 = float(detect_impacts(load_recording(DATA_DIR / "drop_test.wav")).times[0])
+    expected = 2 * truth["drop_height_m"] / (t1 - truth["release_time_s"]) ** 2
     return close_to(answer_mps2, expected, rel=2e-3, what="g from the fall [m/s²]",
                     hint="Fall from rest without drag: h = g t²/2, with t = first detected impact − release time.")

@@ -8,13 +8,12 @@ from functools import cache
 
 import numpy as np
 
-from ...ball import G
 from ...control.controller1 import Controller1Params
 from ...machine.linkage import Linkage
 from ...stability.bounce_map import LoopSetup, analyse_loop, bounce_map, orbit_guess
 from ...stability.open_loop import crank_period1, crank_window
 from . import _student
-from ._base import CheckResult, close_to, compared, exercise, tolerance, verdict
+from ._base import CheckResult, compared, exercise, number, verdict
 
 # Cases the chapter never uses: (crank speed [rad/s], restitution, linkage). They include a speed
 # with no orbit (below the window), orbits on other linkages and restitutions, two orbits close
@@ -35,9 +34,7 @@ _UNSEEN_ORBITS = (
 
 def _hits(omega, e, lk, K_factor=1.0):
     """The library's period-1 hit angles (Y'(theta) omega^2 = K), with K scaled by ``K_factor``."""
-    K = K_factor * (1 - e) / (1 + e) * G * math.pi
-    return np.array([o.theta for o in crank_period1(omega * math.sqrt((1 - e) / (1 + e) * G * math.pi / K),
-                                                    e, 1, lk)])
+    return np.array([o.theta for o in crank_period1(omega / math.sqrt(K_factor), e, lk)])
 
 
 # the slips, each as the hit angles it would produce: (function of (omega, e, linkage), hint)
@@ -60,38 +57,23 @@ def _sorted_angles(out):
 
 # Exercise 7.1: fn(omega, e, linkage) -> the crank angles [rad] of the period-1 hits, in any order
 ex7_period1_hits = compared(
-    "7.1", "period1_hits", [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS], _hits, slips=_SLIPS,
-    wrong=lambda fn: [(slip,) for slip, _ in _SLIPS] + [
-        (lambda w, e, lk: np.array([]),), (lambda w, e, lk: np.r_[_hits(w, e, lk), _hits(w, e, lk) + 2 * np.pi],)],
-    rel=0.0, abs_=1e-6, what="the hit angles [rad] (one per period-1 hit, on the rising branch)", convert=_sorted_angles,
+    "7.1", "period1_hits", [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS], _hits, slips=_SLIPS, rel=0.0, abs_=1e-6, what="the hit angles [rad] (one per period-1 hit, on the rising branch)", convert=_sorted_angles,
     right="the period-1 hits match the library in {n} cases you had not seen (other speeds, restitutions and "
           "linkages, one with no orbit).")
 
 
-def _close(answer, expected, *, rel=0.0, abs_=0.0, what, hint):
-    """:func:`close_to` with the tolerance in its hint."""
-    return close_to(answer, expected, rel=rel, abs_=abs_, what=what, hint=f"{tolerance(rel, abs_)} {hint}")
-
-
 @exercise("7.2", "w_lowest")
-def ex7_lowest_crank_speed(answer_rad_s, e: float = 0.63) -> CheckResult:
-    """Exercise 7.2: the lowest constant crank speed with a period-1 orbit (one hit per revolution)."""
-    want = crank_window(e)[0]
-    hint = ("Period 1 needs Y'(θ) ω² = (1-e)/(1+e) g π somewhere on the rising branch; "
-            "Y' is largest at Linkage().theta_fastest.")
-    try:
-        a = float(answer_rad_s)
-    except (TypeError, ValueError):
-        a = None
-    if a is not None and math.isclose(a, want * math.sqrt(2.0), rel_tol=3e-3):
-        hint = "Likely: a factor 2 in the period (T = 2π/ω, the ball leaves at gT/2). " + hint
-    elif a is not None and math.isclose(a, want**2, rel_tol=3e-3):
-        hint = "Likely: ω² where ω belongs (take the square root). " + hint
-    return _close(answer_rad_s, want, rel=2e-3, what="the lowest crank speed [rad/s]", hint=hint)
+def ex7_lowest_crank_speed(answer_rad_s) -> CheckResult:
+    """Exercise 7.2: the lowest constant crank speed with a period-1 orbit (one hit per revolution, e = 0.63)."""
+    want = crank_window(0.63)[0]
+    return number("w_lowest", answer_rad_s, want, rel=2e-3, what="the lowest crank speed [rad/s]",
+                  hint="Period 1 needs Y'(θ) ω² = (1-e)/(1+e) g π somewhere on the rising branch; "
+                       "Y' is largest at Linkage().theta_fastest.",
+                  slips=[(want * math.sqrt(2.0), "a factor 2 in the period (T = 2π/ω, the ball leaves at gT/2)"),
+                         (want**2, "ω² where ω belongs (take the square root)")])
 
 
-@exercise("7.7", "window_long", wrong=lambda L2, window: [(L2, tuple(crank_window(0.63))), (L2, window[0]),
-                                                        (L2, (window[0], window[1] * 1.05)), (L2, (window[1], window[0]))])
+@exercise("7.7", "window_long")
 def ex7_crank_window(L2, window) -> CheckResult:
     """Exercise 7.7: the stable open-loop window (lowest, highest crank speed [rad/s]) for a rod
     of length ``L2`` [m] (real e = 0.63, one hit per revolution)."""
@@ -102,11 +84,10 @@ def ex7_crank_window(L2, window) -> CheckResult:
     want = crank_window(0.63, linkage=Linkage(L2=L2))
     if lo > hi:
         return verdict("give the lowest speed first, then the highest.", "")
-    hint = "st.crank_window(0.63, linkage=Linkage(L2=...)) gives both ends."
-    if np.allclose([lo, hi], crank_window(0.63), rtol=1e-3):
-        hint = "Likely: that is the window of the default rod (L2 = 0.2 m); pass linkage=Linkage(L2=0.3). " + hint
-    return _close([lo, hi], list(want), rel=1e-3, what=f"the window for L2 = {L2:g} m [rad/s]",
-                  hint=hint)
+    return number("window_long", [lo, hi], list(want), rel=1e-3, what=f"the window for L2 = {L2:g} m [rad/s]",
+                  hint="st.crank_window(0.63, linkage=Linkage(L2=...)) gives both ends.",
+                  slips=[(list(crank_window(0.63)), "that is the window of the default rod (L2 = 0.2 m); pass "
+                                                    "linkage=Linkage(L2=0.3)")])
 
 
 def _spectral_radius(scale: float) -> float:
@@ -131,26 +112,19 @@ def _unstable_scale() -> float:
 def ex7_unstable_gain_scale(answer) -> CheckResult:
     """Exercise 7.8: the common factor on all four of Section 5's gains (crank units) at which the
     bounce map (ideal Controller 2, Hr = 0.25 m) stops being stable (spectral radius 1)."""
-    return _close(answer, _unstable_scale(), abs_=0.02,
+    return number("scale_limit", answer, _unstable_scale(), rel=0.0, abs_=0.02,
                   what="the gain scale at the stability limit",
                   hint="Scale Kp, Ki, Kpy, Kiy together (Hr = 0.25 m, crank units), compute "
                        "st.analyse_loop(...).spectral_radius and find where it crosses 1 (scipy.optimize.brentq, "
                        "or bisection); a scale where it is still below 1, or one from the plate units, is off.")
 
 
-
-
 # ----- Exercise 7.3: the student's bounce map ------------------------------------------------------
-def _map_states(setup):
-    """States of the map the chapter never uses: the drag-free orbit of ``setup``, perturbed, with
-    sums that are not zero."""
-    x = orbit_guess(setup)
-    return (x + np.array([0.004, 0.3, 0.02, -0.004, 0.01, -0.002]),
-            x + np.array([-0.003, -0.4, -0.03, 0.006, -0.02, 0.003]))
-
-
 def _map_cases():
-    return [{"x": x, "setup": s} for s in _UNSEEN_LOOPS for x in _map_states(s)]
+    """States of the map the chapter never uses: each unseen setup's drag-free orbit, perturbed, with
+    sums that are not zero."""
+    dx = (np.array([0.004, 0.3, 0.02, -0.004, 0.01, -0.002]), np.array([-0.003, -0.4, -0.03, 0.006, -0.02, 0.003]))
+    return [{"x": orbit_guess(s) + d, "setup": s} for s in _UNSEEN_LOOPS for d in dx]
 
 
 _MAP_SLIPS = (
@@ -175,7 +149,7 @@ _TURN_SLIPS = tuple((lambda x, s, k=k: bounce_map(x, s) + np.r_[2 * math.pi * k,
 # Exercise 7.3: fn(x, setup) -> the state at the next hit (the bounce map with an ideal Controller 2)
 ex7_bounce_map = compared(
     "7.3", "my_bounce_map", _map_cases, bounce_map, slips=_MAP_SLIPS + _TURN_SLIPS,
-    wrong=lambda fn: [(slip,) for slip, _ in _MAP_SLIPS], rel=1e-7, abs_=1e-8, what="the state at the next hit",
+    rel=1e-7, abs_=1e-8, what="the state at the next hit",
     right="your map gives the library's next state on {n} states and setups you had not seen (other Hr, real e "
           "and gains, sums that are not zero).")
 
@@ -261,12 +235,12 @@ def _jacobian_right(f, x, h=1e-6):
 
 
 _JACOBIAN_SLIPS = (
-    (lambda f, x: _jacobian_right(f, x).T,
+    (lambda f, x, h=1e-6: _jacobian_right(f, x).T,
      "rows and columns are swapped: row i holds the derivatives of output i, column j those with respect to x[j] "
      "(np.column_stack of the difference columns, or J[:, j] = ...)"),
-    (lambda f, x: 2 * _jacobian_right(f, x),
+    (lambda f, x, h=1e-6: 2 * _jacobian_right(f, x),
      "central differences divide by 2 h (x + h and x - h are 2 h apart)"),
-    (lambda f, x: 0.5 * _jacobian_right(f, x),
+    (lambda f, x, h=1e-6: 0.5 * _jacobian_right(f, x),
      "a one-sided difference (f(x + h) - f(x)) is divided by h, a central one by 2 h"),
 )
 
@@ -274,7 +248,7 @@ _JACOBIAN_SLIPS = (
 # Exercise 7.4: fn(f, x, h=1e-6) -> the Jacobian J[i, j] = d f_i / d x_j by finite differences
 ex7_jacobian = compared(
     "7.4", "jacobian", _jacobian_cases, _jacobian_reference, slips=_JACOBIAN_SLIPS, rel=1e-4, abs_=1e-6,
-    wrong=lambda fn: [(lambda f, x, h=1e-6, s=slip: s(f, x),) for slip, _ in _JACOBIAN_SLIPS], what="the Jacobian",
+    what="the Jacobian",
     right="your Jacobian matches on a linear map, a nonlinear one and the bounce map of a setup you had not seen "
           "(against the library's analysis of it).")
 
@@ -332,10 +306,7 @@ def _closed_loop(tf):
     return p / p[0]
 
 
-@exercise("7.6", "time_loop", wrong=lambda fn: [
-    (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), gT * Kp], [1, -1, 0, 0], dt),),
-    (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), -gT * Kp], [1, -1, 0], dt),),
-    (lambda gT, Kp, Ki, dt: __import__("control").tf([gT * (Kp + Ki), -gT * Kp], [1, -1, 0, 0]),)])
+@exercise("7.6", "time_loop")
 def ex7_time_loop(fn) -> CheckResult:
     """Exercise 7.6: the student's ``fn(gT, Kp, Ki, dt)`` -> the time loop's open-loop transfer
     function ``L(z)`` (python-control, discrete with sample time ``dt``) whose closed loop

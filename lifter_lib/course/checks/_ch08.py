@@ -10,8 +10,9 @@ import numpy as np
 
 from ...errors import require_positive
 from ...robustness import preset_with_gains, reach_bounces
+from ...sim.batch import simulate_batch, vary
 from ...sim.simulator import simulate
-from ._base import CheckResult, close_to, compared, exercise, verdict
+from ._base import CheckResult, compared, exercise, number, verdict
 
 
 # ----- Exercise 8.1: bounces until the apex settles -------------------------------------------
@@ -83,8 +84,6 @@ ex8_settle_bounces = compared(
 def _settled_row(e_err: tuple, tol: float) -> np.ndarray:
     """Whether each run of paper §5's 16 s scenario with e_real = e + e_err keeps the ball and settles
     within ``tol`` of 0.4 m after the switch at 8 s (library's count), batched."""
-    from ...sim.batch import simulate_batch, vary
-
     base = preset_with_gains()
     B = simulate_batch(vary(base, e_real=[base.c1.e + d for d in e_err]))
     ok = np.zeros(len(e_err), dtype=bool)
@@ -115,8 +114,7 @@ def _tolerated(e_err: tuple, tol: float = 0.01) -> tuple[float, float, float]:
     return below, above, bad
 
 
-@exercise("8.2", "tolerated", wrong=lambda e_err, answer, *a, **k: [
-    (e_err, answer + 0.05), (e_err, answer + 0.02 if answer < 0.08 else answer - 0.02), (e_err, "a lot")])
+@exercise("8.2", "tolerated")
 def ex8_tolerated_e_error(e_err, answer, tol: float = 0.01) -> CheckResult:
     """Exercise 8.2: the largest error in e *below* nominal (e_real = e - d, as a positive d) up to
     which every run of your map's grid at gain scale 1 keeps the ball and settles within ``tol``
@@ -130,17 +128,14 @@ def ex8_tolerated_e_error(e_err, answer, tol: float = 0.01) -> CheckResult:
                        "reading starts.", "")
     below, above, bad = _tolerated(grid, require_positive("tol", tol))
     step = min((abs(a - b) for a, b in zip(sorted(grid), sorted(grid)[1:], strict=False) if abs(a - b) > 0), default=1.0)
-    hint = ("Read the row at gain scale 1 from e error 0 downwards (e_real below e) and stop at the first run that "
-            "is lost or never settles; the answer is the last error before it, as a positive number.")
     numeric = isinstance(answer, (int, float, np.integer, np.floating)) and not isinstance(answer, bool)
-    if numeric:
-        a = abs(float(answer))
-        if not math.isclose(a, below, abs_tol=1e-9) and math.isclose(a, above, abs_tol=1e-9):
-            hint = "Likely: that is the side above nominal (e_real above e); the question is the side below. " + hint
-        elif not math.isnan(bad) and math.isclose(a, bad, abs_tol=1e-9):
-            hint = "Likely: that is the first error that fails; the answer is the last one that passes. " + hint
-    return close_to(abs(float(answer)) if numeric else answer, below, rel=0.0, abs_=step / 4,
-                    what="the tolerated e error", hint=f"(tolerance {step / 4:g}, a quarter of your grid step) {hint}")
+    return number("tolerated", abs(float(answer)) if numeric else answer, below, rel=0.0, abs_=step / 4,
+                  what="the tolerated e error",
+                  hint="(The tolerance is a quarter of your grid step.) Read the row at gain scale 1 from e error 0 "
+                       "downwards (e_real below e) and stop at the first run that is lost or never settles; the answer "
+                       "is the last error before it, as a positive number.",
+                  slips=[(above, "that is the side above nominal (e_real above e); the question is the side below"),
+                         (bad, "that is the first error that fails; the answer is the last one that passes")])
 
 
 # ----- Exercise 8.3: the lowest voltage limit -------------------------------------------------
@@ -155,14 +150,13 @@ def _lowest_voltage(step: float = 10.0, top: float = 150.0) -> float:
     return u
 
 
-@exercise("8.3", "u_lowest", wrong=lambda answer: [(answer + 10.0,), (answer - 10.0,), ("fifty",)])
+@exercise("8.3", "u_lowest")
 def ex8_lowest_voltage(answer_volts) -> CheckResult:
     """Exercise 8.3: the lowest voltage limit (a multiple of 10 V, scanning down from 150 V) at
     which Section 5's run keeps the ball for its 16 s."""
     want = _lowest_voltage()
-    hint = ("(tolerance: exact, a multiple of 10 V) Lower motor.u_max from 150 V in steps of 10 V (dataclasses.replace) "
-            "and keep the last value at which simulate(...).status is still 'lifting'.")
-    numeric = isinstance(answer_volts, (int, float, np.integer, np.floating)) and not isinstance(answer_volts, bool)
-    if numeric and math.isclose(float(answer_volts), want - 10.0):
-        hint = "Likely: that is the first limit at which the ball is lost; keep the last one that still lifts. " + hint
-    return close_to(answer_volts, want, rel=0.0, abs_=1e-9, what="the lowest voltage limit [V]", hint=hint)
+    return number("u_lowest", answer_volts, want, rel=0.0, abs_=1e-9, what="the lowest voltage limit [V]",
+                  hint="(It is exact, a multiple of 10 V.) Lower motor.u_max from 150 V in steps of 10 V (dataclasses.replace) and keep the last value "
+                       "at which simulate(...).status is still 'lifting'.",
+                  slips=[(want - 10.0, "that is the first limit at which the ball is lost; keep the last one that "
+                                       "still lifts")])
