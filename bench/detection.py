@@ -29,6 +29,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -211,7 +212,147 @@ def calibration_table() -> dict:
             "bands": bands}
 
 
+# ----- the floor: the lowest SNR from which every impact is placed within 1 ms -----------------------
+FLOOR_SEEDS = tuple(range(21, 34))  #: 13 recordings of each case
+
+
+def _traced_analyze(raw, suffix):
+    """``analyze`` of ``raw``, with the candidate frames and the due-bounce searches it made."""
+    from lifter_lib.sound import analysis as AN
+    from lifter_lib.sound import detection as D
+
+    trace = {"frames": [], "searches": [], "template": False}
+    cand, extend, due = AN.candidate_frames, D.OnsetRefiner.extend, D.OnsetRefiner.due
+
+    def frames(env, sr, settings, span=(0, None), lossy=False):
+        f = cand(env, sr, settings, span, lossy)
+        trace["frames"] = f * D._frame_hop(settings, sr) / sr
+        return f
+
+    def ext(self, x, a, run):
+        n0 = len(self.rows)
+        extend(self, x, a, run)
+        trace["searches"].append((a / self.sr, (a + x.size) / self.sr, len(self.rows) - n0))
+
+    def dues(self):
+        trace["template"] = self.template is not None
+        return due(self)
+
+    AN.candidate_frames, D.OnsetRefiner.extend, D.OnsetRefiner.due = frames, ext, dues
+    try:
+        return A.analyze(raw, name=f"floor.{suffix}"), trace
+    except LifterError as exc:  # no impact at all
+        none = np.zeros(0)
+        return SimpleNamespace(impacts=D.Impacts(none, none, none, none, 0), ok=False, message=str(exc)), trace
+    finally:
+        AN.candidate_frames, D.OnsetRefiner.extend, D.OnsetRefiner.due = cand, extend, due
+
+
+def _in_file_snr(case, seed, times, delay):
+    """Each impact's SNR in the file as written [dB]: the peak of the impact as the file holds it (the
+    same recording with no noise and no hum, written the same way) over the rms of the file's own
+    noise (the recording with no impacts, written the same way, less its hum and DC)."""
+    from lifter_lib.sound import calibration as C
+
+    label, sr, how, clip, hum = case
+    x, _, snr = C.fading_bounce(sr, snr_db=(20.0, 5.0), seed=seed, clip=clip, hum=hum)
+    sound = S.PlateSound(noise_rms=0.0, hum_amplitude=0.0, dc_offset=0.0, clip=clip, echo_gain=0.3)
+    speeds = C.NOISE_RMS * 10 ** (snr / 20) / (1.9 * sound.gain_per_mps)
+    clean = S.render(times, speeds, sr, duration=times[-1] + 0.3, seed=seed, sound=sound)
+    quiet = S.render(times, 0 * speeds, sr, duration=times[-1] + 0.3, seed=seed,
+                     sound=S.PlateSound(noise_rms=C.NOISE_RMS, hum_amplitude=hum, dc_offset=0.0, clip=clip))
+
+    def written(y):  # (a PCM file's impact is its samples: the rounding is the file's noise)
+        raw, suffix = C.encode(y, sr, how)
+        rec = A.load_recording(raw, name=f"floor.{suffix}")
+        return (rec.samples if how in C.ENCODERS or y is quiet else y), rec.sample_rate  # (Opus: 48 kHz)
+
+    q, rate = written(quiet)
+    t = np.arange(q.size) / rate
+    basis = np.column_stack([np.ones_like(t)] + [f(2 * np.pi * h * 50.0 * t) for h in (1, 3) for f in (np.sin, np.cos)])
+    noise = q - basis @ np.linalg.lstsq(basis, q, rcond=None)[0]
+    c = written(clean + quiet)[0] - q if how in C.ENCODERS else clean  # (a codec treats a noiseless file otherwise)
+    peaks = [np.max(np.abs(c[int((ti + delay) * rate): int((ti + delay + 0.01) * rate)]), initial=0.0) for ti in times]
+    return 20 * np.log10(np.maximum(peaks, 1e-12) / np.sqrt(np.mean(noise ** 2)))
+
+
+def _why(t, err, a, trace, delay, settings):
+    """Why the impact at ``t`` (true time + the codec's delay) is not placed within 1 ms."""
+    imp = a.impacts
+    if np.isfinite(err):
+        return f"detected {err * 1e3:+.2f} ms off (onset picker)"
+    if len(imp) and np.min(np.abs(imp.times - t)) <= 0.01:
+        d = imp.times[np.argmin(np.abs(imp.times - t))] - t
+        return f"detected {d * 1e3:+.2f} ms off (onset picker)"
+    if imp.weak_times.size and np.min(np.abs(imp.weak_times - t)) <= 0.005:
+        return "a candidate, rejected: the onset picker found no onset in its window"
+    if np.any(np.abs(np.asarray(trace["frames"]) - t) <= 0.005):
+        return "a candidate, rejected: its onset fell before the previous impact's"
+    if any(lo < t < hi for lo, hi, _ in trace["searches"]):
+        return "not detected: the due-bounce search stopped at or before it (no match >= MATCH_Z where due)"
+    if not trace["template"]:
+        return "not detected: no candidate, and no due-bounce search (no impact of 20 dB in the onset band to match)"
+    return "not detected: no candidate, and no due-bounce search (no run of 3 shrinking intervals before it)"
+
+
+def floor_table(seeds=FLOOR_SEEDS, cases=None) -> dict:
+    """The floor of every case over ``seeds``: 12 impacts from 20 dB down to 5 dB; the lowest SNR from
+    which every impact is placed within 1 ms (after the codec's delay), the in-file SNR there, and why
+    each impact of 5 dB or more that is not so placed is not."""
+    from lifter_lib.sound import calibration as C
+
+    rows, settings = [], A.DetectorSettings()
+    for case in cases or C.CASES:
+        label, sr, how, clip, hum = case
+        floors, no_e, e_err, why, snr_file, false, at5 = [], 0, [], {}, [], 0, []
+        for seed in seeds:
+            x, times, snr = C.fading_bounce(sr, snr_db=(20.0, 5.0), seed=seed, clip=clip, hum=hum)
+            raw, suffix = C.encode(x, sr, how)
+            a, trace = _traced_analyze(raw, suffix)
+            err, _, extra = C._errors(a.impacts, times, snr, how in C.ENCODERS)
+            found = np.isfinite(err)
+            delay = float(np.median(err[found & (snr >= 20)])) if how in C.ENCODERS and (found & (snr >= 20)).any() else 0.0
+            good = found & (np.abs(err - delay) <= 1e-3)
+            miss = np.flatnonzero(~good)
+            fl = snr[miss[0] - 1] if miss.size and miss[0] > 0 else (np.inf if miss.size else snr[-1])
+            false += extra.size
+            if not a.ok or abs(a.restitution.estimate - 0.8) > 0.01:
+                no_e += 1
+                why.setdefault("e not given", []).append(a.message or f"e = {a.restitution.estimate:.4f}")
+            else:
+                e_err.append(a.restitution.estimate - 0.8)
+            floors.append(fl)
+            sf = _in_file_snr(case, seed, times, delay)
+            snr_file.append(sf[miss[0] - 1] if miss.size and miss[0] > 0 else sf[-1])
+            at5.append(sf[-1])
+            for i in miss:
+                r = _why(times[i] + delay, err[i] - delay, a, trace, delay, settings)
+                why.setdefault(r, []).append(f"seed {seed}: {snr[i]:.1f} dB (in file {sf[i]:.1f})")
+        fa = np.array(floors)
+        rows.append({"case": label, "median_floor_db": float(np.median(fa)), "worst_floor_db": float(np.max(fa)),
+                     "seeds_floor_5db": int(np.sum(fa <= 5.0 + 1e-9)), "seeds": len(seeds), "seeds_without_e": no_e,
+                     "largest_e_error": float(np.max(np.abs(e_err))) if e_err else None, "false_detections": false,
+                     "median_floor_in_file_db": float(np.median(snr_file)),
+                     "median_in_file_db_of_the_5_db_impact": float(np.median(at5)), "why": why})
+    print(f"floor: lowest SNR [dB] from which every impact is placed within 1 ms, 20 -> 5 dB, {len(seeds)} seeds "
+          "(label SNR: peak over the noise added; in file: over the noise the file holds)")
+    print(f"  {'case':26s} {'median':>6s} {'worst':>6s} {'at 5 dB':>7s} {'no e':>4s} {'|e err|':>7s} {'false':>5s} "
+          f"{'in file: floor, 5 dB':>20s}")
+    for r in rows:
+        ee = "-" if r["largest_e_error"] is None else f"{r['largest_e_error']:.4f}"
+        print(f"  {r['case']:26s} {r['median_floor_db']:6.1f} {r['worst_floor_db']:6.1f} {r['seeds_floor_5db']:4d}/{r['seeds']:<2d} "
+              f"{r['seeds_without_e']:4d} {ee:>7s} {r['false_detections']:5d} {r['median_floor_in_file_db']:12.1f} "
+              f"{r['median_in_file_db_of_the_5_db_impact']:7.1f}")
+    for r in rows:
+        for reason, where in r["why"].items():
+            print(f"    {r['case']}: {reason}: {len(where)}x ({'; '.join(where[:4])}{' ...' if len(where) > 4 else ''})")
+    return {"seeds": list(seeds), "cases": rows}
+
+
 def main() -> int:
+    if "--floor" in sys.argv[1:]:  # only the floor table (python bench/detection.py --floor)
+        print(json.dumps(floor_table()))
+        return 0
     # ----- 1. speed ----------------------------------------------------------------------------
     sr = 48_000
     t1, v1 = S.drop_impacts(0.3, 0.65, release_time=0.0)
