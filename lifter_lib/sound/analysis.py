@@ -150,15 +150,12 @@ def match_impacts(detected, truth, tolerance_s: float = 0.005) -> Match:
     used = np.zeros(d.size, bool)
     matched = np.zeros(tr.size, bool)
     errs = []
-    for i, t in enumerate(tr):
-        if d.size == 0:
-            break
+    for i, t in enumerate(tr if d.size else ()):
         dist = np.abs(d - t)
         dist[used] = np.inf
         j = int(np.argmin(dist))
         if dist[j] <= tolerance_s:
-            used[j] = True
-            matched[i] = True
+            used[j] = matched[i] = True
             errs.append(d[j] - t)
     return Match(np.array(errs), matched, int((~matched).sum()), int((~used).sum()))
 
@@ -220,9 +217,12 @@ def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
                 for f, (a, z) in zip(fs, ws, strict=True)]
         for (a, _, c, f), x in _windows(src, todo):
             refiners[c].add(np.array([f]), np.array([a]), x[None])
-    due = [(a, z, c, run) for c, r in enumerate(refiners) for (a, z), run in r.due()]
-    for (a, _, c, run), x in (((d, data[d[0]:d[1], d[2]]) for d in due) if data is not None else _windows(src, due)):
-        refiners[c].extend(x, a, run)
+    for _ in range(4):  # again while bounces are added: one found where it was due may complete a run
+        n0, due = [len(r.rows) for r in refiners], [(a, z, c, run) for c, r in enumerate(refiners) for (a, z), run in r.due()]
+        for (a, _, c, run), x in (((d, data[d[0]:d[1], d[2]]) for d in due) if data is not None else _windows(src, due)):
+            refiners[c].extend(x, a, run)
+        if n0 == [len(r.rows) for r in refiners]:
+            break
 
 
 def _windows(src: AudioSource, todo):
@@ -397,9 +397,7 @@ def _restitution_or_reason(times, ball: Ball, min_interval: float):
                 "within 10 % of the ratios before it) - is the plate moving?", None)
     res = restitution(times, ball, min_interval=min_interval)
     problem = bounce_problem(res)
-    if problem:
-        return "not-bouncing", problem, None
-    return "ok", "", res
+    return ("not-bouncing", problem, None) if problem else ("ok", "", res)
 
 
 def _few_timed(n_timed: int, n_faint: int, min_confidence: float) -> str:

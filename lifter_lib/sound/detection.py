@@ -5,11 +5,12 @@ candidates (a jump of ``jump_db``), its 4 ms sums over the noise's spread the fa
 loudest wins and holds off the next ``hold_off_s``. An Akaike picker places the onset, on the first
 difference for a loud burst (to a fraction of a sample), on the band-passed signal for a faint one;
 its SNR gives a confidence, and onsets below ``min_confidence`` are only :attr:`Impacts.weak_times`.
-After the last impact of a run whose intervals shrink like a bounce's, the next is looked for where
-it is due, t_k + r (t_k - t_(k-1)): the best match of the run's latest clear impact (its band-passed
-first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands :data:`MATCH_Z` spreads out
-(its SNR: the match's) and the picker places an onset within 1 ms of it. Only where the sound is
-on (:func:`sound_span`: not a codec's priming or padding) is an impact looked for.
+After the last impact of a run whose intervals shrink like a bounce's (and again after those found),
+the next is looked for where it is due, t_k + r (t_k - t_(k-1)): the best match of the run's latest
+clear impact (its band-passed first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands
+:data:`MATCH_Z` spreads out (its SNR: the match's) and, below one spread more or if that impact was
+clipped, the picker places an onset within 1 ms of it. Only where the sound is on (:func:`sound_span`:
+not a codec's priming or padding) is an impact looked for.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ SHARP_DB = 18.0
 PREDICT_WINDOW = 0.1
 #: ... and counts where its match with the template stands this many of the match's spreads in noise out
 #: (4.5: in the few hundred independent lags of a window, noise reaches it about once in a thousand
-#: windows, and the onset picker must also agree within 1 ms)
+#: windows; below 5.5 the onset picker must also agree within 1 ms: the match's own onset is the better)
 MATCH_Z = 4.5
 #: a lossy codec smears the step where the sound starts or stops (after its priming samples, into
 #: its padding) over its transform window: no impact is timed within this many samples of either
@@ -481,7 +482,7 @@ class OnsetRefiner:
         self.rows: list[tuple] = []
         self.weak: list[float] = []
         self.prev_end = quiet_lead
-        self.template = None
+        self.template, self.best = None, -math.inf
 
     def add(self, frames: np.ndarray, starts: np.ndarray, w: np.ndarray) -> None:
         """The candidates at ``frames`` (in order), each with a row of ``w``: the samples from
@@ -503,13 +504,15 @@ class OnsetRefiner:
             self.rows.append(((a + k) / self.sr, peak, _confidence(snr), snr))
             self.prev_end = int(a + k) + 1
             n = int(round(0.004 * self.sr))
-            if snr >= 20 and int(k) + n <= y.shape[1]:  # the latest clear impact: the template of faint ones
-                self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak)
+            self.best = max(self.best, snr)  # the latest clear impact (20 dB, or within 3 dB of the clearest, from 12 dB):
+            if snr >= min(20, max(12, self.best - 3)) and int(k) + n <= y.shape[1]:  # the template of faint ones
+                rails = np.count_nonzero(w[i] == w[i].max()) + np.count_nonzero(w[i] == w[i].min()) > 2  # clipped
+                self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak, rails)
 
     def due(self):
         """For every run of shrinking intervals whose next bounce was not found: the sample range
         ``(a, z)`` after its last impact in which its next bounces are due, and its last three times."""
-        t = np.array([r[0] for r in self.rows])
+        t = np.sort([r[0] for r in self.rows])
         for i in range(2, t.size) if self.template is not None else ():
             r = (t[i] - t[i - 1]) / (t[i - 1] - t[i - 2])
             p = t[i] + r * (t[i] - t[i - 1]) * (1 + PREDICT_WINDOW) + 0.002
@@ -521,7 +524,7 @@ class OnsetRefiner:
     def extend(self, x: np.ndarray, a: int, run) -> None:
         """Add the bounces due after ``run`` (three times [s]) found in ``x`` (samples from index ``a``)."""
         from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
-        tm, frac, peak = self.template
+        tm, frac, peak, rails = self.template
         n, sr = tm.size, self.sr
         r = (run[2] - run[1]) / (run[1] - run[0])
         t0, t1 = run[1:]
@@ -544,7 +547,8 @@ class OnsetRefiner:
             w = x[None, w0: w0 + int((self.settings.pre_s + self.settings.post_s + 0.003) * sr)]
             ok, k = _refine_rows(w, sps.sosfilt(self.sos, w - w[:, :1]), np.array([int(onset * sr) - a - w0]),
                                  self.hop, sr, self.var_floor)[:2]
-            if _confidence(snr) < self.settings.min_confidence or not ok[0] or abs(a + w0 + k[0] - onset * sr) > 1e-3 * sr:
+            if _confidence(snr) < self.settings.min_confidence or (rails or mf[j] < (MATCH_Z + 1) * sg) and (
+                    not ok[0] or abs(a + w0 + k[0] - onset * sr) > 1e-3 * sr):
                 return
             self.rows.append((onset, peak * mf[j] / float(tm @ tm), _confidence(snr), snr))
             self.weak = [u for u in self.weak if abs(u - onset) > PREDICT_WINDOW * T + 0.002]

@@ -310,8 +310,7 @@ def _file_source(opener, head: bytes, total: int, label: str) -> AudioSource:
 
 def open_audio(source, sample_rate: float | None = None, name: str | None = None) -> AudioSource:
     """Open a recording without decoding it (soundfile first; FFmpeg first for MP4, WebM, AAC, Opus)."""
-    if name is not None and not isinstance(name, str):
-        raise LifterError(f"name must be a string, got {type(name).__name__}")
+    require(name is None or isinstance(name, str), f"name must be a string, got {type(name).__name__}")
     if sample_rate is not None:  # a file has its own rate, but a rate given with it must still be one
         require_positive("sample_rate", sample_rate)
     if isinstance(source, (np.ndarray, list, tuple)) and not (

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..ball.flight import Ball, G
-from ..errors import LifterError, require
+from ..errors import require
 
 #: The drop-test ball: a ping-pong ball with quadratic air drag (lifter_lib.ball.Ball defaults).
 BALL_IN_AIR = Ball(drag=True)
@@ -289,8 +289,7 @@ def compare_drift(times, ball: Ball = BALL_IN_AIR) -> DriftComparison:
         When ``ball`` has no drag, :func:`restitution` refuses the times, or the run holds fewer
         than 5 impacts (the drift's 95 % interval needs 3 ratios).
     """
-    if not ball.drag:
-        raise LifterError("compare_drift needs a ball with drag (Ball(drag=True))")
+    require(ball.drag, "compare_drift needs a ball with drag (Ball(drag=True))")
     res = restitution(times, ball)
     _require_bounces(res, "the drift of the interval ratio")
     obs = res.ratios
