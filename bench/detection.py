@@ -304,7 +304,7 @@ def floor_table(seeds=FLOOR_SEEDS, cases=None) -> dict:
     rows, settings = [], A.DetectorSettings()
     for case in cases or C.CASES:
         label, sr, how, clip, hum = case
-        floors, no_e, e_err, why, snr_file, false, at5 = [], 0, [], {}, [], 0, []
+        floors, no_e, e_err, why, snr_file, false, at5, in_file_ok = [], 0, [], {}, [], 0, [], 0
         for seed in seeds:
             x, times, snr = C.fading_bounce(sr, snr_db=(20.0, 5.0), seed=seed, clip=clip, hum=hum)
             raw, suffix = C.encode(x, sr, how)
@@ -325,6 +325,7 @@ def floor_table(seeds=FLOOR_SEEDS, cases=None) -> dict:
             sf = _in_file_snr(case, seed, times, delay)
             snr_file.append(sf[miss[0] - 1] if miss.size and miss[0] > 0 else sf[-1])
             at5.append(sf[-1])
+            in_file_ok += bool(np.all(good[sf >= 5.0]))
             for i in miss:
                 r = _why(times[i] + delay, err[i] - delay, a, trace, delay, settings)
                 why.setdefault(r, []).append(f"seed {seed}: {snr[i]:.1f} dB (in file {sf[i]:.1f})")
@@ -333,16 +334,19 @@ def floor_table(seeds=FLOOR_SEEDS, cases=None) -> dict:
                      "seeds_floor_5db": int(np.sum(fa <= 5.0 + 1e-9)), "seeds": len(seeds), "seeds_without_e": no_e,
                      "largest_e_error": float(np.max(np.abs(e_err))) if e_err else None, "false_detections": false,
                      "median_floor_in_file_db": float(np.median(snr_file)),
-                     "median_in_file_db_of_the_5_db_impact": float(np.median(at5)), "why": why})
+                     "median_in_file_db_of_the_5_db_impact": float(np.median(at5)),
+                     "seeds_placing_every_impact_of_5_db_in_the_file": in_file_ok, "why": why})
     print(f"floor: lowest SNR [dB] from which every impact is placed within 1 ms, 20 -> 5 dB, {len(seeds)} seeds "
-          "(label SNR: peak over the noise added; in file: over the noise the file holds)")
+          "(median, worst seed; seeds at 5 dB; seeds without e within 0.01; largest |e - 0.8|; detections that are no "
+          "impact), by the label (peak over the noise added) and in the file (peak as the file holds it over the noise "
+          "it holds): the median floor, the impact labelled 5 dB, and the seeds placing every impact of >= 5 dB in the file")
     print(f"  {'case':26s} {'median':>6s} {'worst':>6s} {'at 5 dB':>7s} {'no e':>4s} {'|e err|':>7s} {'false':>5s} "
-          f"{'in file: floor, 5 dB':>20s}")
+          f"{'in file: floor, 5 dB':>20s} {'>= 5 dB in file':>15s}")
     for r in rows:
         ee = "-" if r["largest_e_error"] is None else f"{r['largest_e_error']:.4f}"
         print(f"  {r['case']:26s} {r['median_floor_db']:6.1f} {r['worst_floor_db']:6.1f} {r['seeds_floor_5db']:4d}/{r['seeds']:<2d} "
               f"{r['seeds_without_e']:4d} {ee:>7s} {r['false_detections']:5d} {r['median_floor_in_file_db']:12.1f} "
-              f"{r['median_in_file_db_of_the_5_db_impact']:7.1f}")
+              f"{r['median_in_file_db_of_the_5_db_impact']:7.1f} {r['seeds_placing_every_impact_of_5_db_in_the_file']:10d}/{r['seeds']}")
     for r in rows:
         for reason, where in r["why"].items():
             print(f"    {r['case']}: {reason}: {len(where)}x ({'; '.join(where[:4])}{' ...' if len(where) > 4 else ''})")

@@ -90,11 +90,12 @@ def test_faint_last_bounces_down_to_5_db(case, seed):
 
 
 def test_due_bounces_are_found_down_to_5_db():
-    """Over the formats and seeds of the sweep above, the impacts of 5 to 8 dB: at least 80 % are
-    found (none was when the search did not know when a bounce is due), and 97 % of 6 dB and up."""
+    """Over the formats and seeds of the sweep above, the impacts of 5 to 8 dB: at least 95 % are
+    found (none was when the search did not know when a bounce is due; 80 % when the onset picker
+    had to agree with every match), and all of 6 dB and up."""
     hits = [_fading(c, seed=s, snr_db=(20.0, 5.0))[2:] for c in C.CASES if c[0] not in _EIGHT_BIT for s in (21, 22)]
     found, snr = (np.concatenate(h) for h in zip(*hits, strict=True))
-    assert found[snr < 9].mean() >= 0.8 and found[snr >= 6].mean() >= 0.97, (found[snr < 9].mean(), found[snr >= 6].mean())
+    assert found[snr < 9].mean() >= 0.95 and found[snr >= 6].all(), (found[snr < 9].mean(), found[snr >= 6].mean())
 
 
 @pytest.mark.parametrize("case", C.CASES, ids=[c[0] for c in C.CASES])
@@ -113,3 +114,29 @@ def test_fewer_than_five_timed_says_how_many_were_heard_and_what_to_do():
     a = A.analyze(x, 48_000)
     assert a.status == "few-impacts"
     assert "heard" in a.message and "timed well enough" in a.message and "record closer" in a.message
+
+
+#: the worst floor over 13 seeds (the lowest SNR [dB] of the 20 -> 5 dB sweep from which every impact
+#: is placed within 1 ms; bench/detection.py --floor): 5 dB where every seed reaches it; the others as
+#: measured, with the seeds that give no e (8-bit 8 kHz: none does, see bench/detection.py --floor)
+FLOOR_DB = {"16-bit 48 kHz": 5.0, "24-bit 96 kHz, hum": 5.0, "32-bit 44.1 kHz, clipped": 5.0, "opus (ogg)": 5.0,
+            "vorbis (ogg)": 5.0, "aac (m4a)": 6.4, "mp3": 6.4, "ac3": 6.4, "mp2": 10.5, "opus 16 kHz (ogg)": 11.8,
+            "aac 16 kHz (m4a)": 17.3, "8-bit 22.05 kHz, clipped": 20.0, "mp3 8 kHz": 20.0}
+NO_E = {"8-bit 22.05 kHz, clipped": 1, "mp3 8 kHz": 1}
+
+
+@pytest.mark.parametrize("case", [c for c in C.CASES if c[0] in FLOOR_DB], ids=lambda c: c[0])
+def test_the_floor_over_13_seeds(case):
+    """Every impact from the case's floor up is placed within 1 ms (after the codec's delay) on each
+    of 13 seeds, and e is within 0.01 of 0.8 on all but the few seeds that give none (too few impacts)."""
+    floors, no_e = [], 0
+    for seed in range(21, 34):
+        a, err, found, snr = _fading(case, seed=seed, snr_db=(20.0, 5.0))
+        good = found & (np.abs(err) <= 1e-3)
+        miss = np.flatnonzero(~good)
+        floors.append(snr[-1] if miss.size == 0 else snr[miss[0] - 1] if miss[0] else np.inf)
+        if a.ok:
+            assert a.restitution.estimate == pytest.approx(0.8, abs=0.01), (seed, a.restitution.estimate)
+        no_e += not a.ok
+    assert max(floors) <= FLOOR_DB[case[0]] + 0.05, (case[0], np.round(floors, 1))
+    assert no_e <= NO_E.get(case[0], 0), (case[0], no_e)

@@ -217,12 +217,11 @@ def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
                 for f, (a, z) in zip(fs, ws, strict=True)]
         for (a, _, c, f), x in _windows(src, todo):
             refiners[c].add(np.array([f]), np.array([a]), x[None])
-    for _ in range(4):  # again while bounces are added: one found where it was due may complete a run
-        n0, due = [len(r.rows) for r in refiners], [(a, z, c, run) for c, r in enumerate(refiners) for (a, z), run in r.due()]
+    seen = set()  # again for the runs that the bounces found where due complete (never one span twice)
+    while due := [(a, z, c, run) for c, r in enumerate(refiners) for (a, z), run in r.due() if (a, z, c) not in seen]:
+        seen.update(d[:3] for d in due)
         for (a, _, c, run), x in (((d, data[d[0]:d[1], d[2]]) for d in due) if data is not None else _windows(src, due)):
             refiners[c].extend(x, a, run)
-        if n0 == [len(r.rows) for r in refiners]:
-            break
 
 
 def _windows(src: AudioSource, todo):
@@ -296,8 +295,7 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
     ('ok', 8, 0.65)
     """
     settings = as_settings(settings)
-    if not isinstance(ball, Ball):
-        raise LifterError(f"ball must be a lifter_lib.ball.Ball, got {type(ball).__name__}")
+    require(isinstance(ball, Ball), f"ball must be a lifter_lib.ball.Ball, got {type(ball).__name__}")
     require(name is None or isinstance(name, str), f"name must be text or None, got {type(name).__name__}")
     if isinstance(source, Recording):
         return _analyze_recording(source, settings, ball)

@@ -8,7 +8,9 @@ matched to the truth, after a lossy codec's constant delay (the median error of 
 impacts), and a detection with no true impact near it (a start-up pop, a codec's artefact) is an
 impact placed infinitely far off. :func:`choose_threshold` then picks the lowest confidence above
 which at least :data:`SHARE` of the detections lie within :data:`TOLERANCE_S`: the detector's
-default, :data:`~lifter_lib.sound.detection.MIN_CONFIDENCE`.
+default, :data:`~lifter_lib.sound.detection.MIN_CONFIDENCE`. An impact's SNR is its peak over the
+noise added before the file is written (:data:`NOISE_RMS`); an 8-bit file's rounding and a voice-rate
+codec add noise and drop the plate's high modes, so the file holds less (``bench/detection.py --floor``).
 """
 
 from __future__ import annotations
@@ -80,18 +82,15 @@ def encode(x: np.ndarray, sample_rate: int, how: str) -> tuple[bytes, str]:
         st = out.add_stream(codec, rate=sample_rate)
         st.layout = "mono"
         st.bit_rate = 96_000
-        data = x[None, :].astype(np.float32)
-        if sample_fmt == "s16":
-            data = np.round(np.clip(x, -1, 1 - 2**-15) * 32768).astype(np.int16)[None, :]
+        data = (np.round(np.clip(x, -1, 1 - 2**-15) * 32768).astype(np.int16) if sample_fmt == "s16"
+                else x.astype(np.float32))[None, :]
         step = 1152 if codec == "mp2" else 1024
         for i in range(0, data.shape[1], step):
             piece = np.ascontiguousarray(data[:, i:i + step])
             fr = av.AudioFrame.from_ndarray(piece, format=sample_fmt, layout="mono")
             fr.sample_rate = sample_rate
-            for p in st.encode(fr):
-                out.mux(p)
-        for p in st.encode(None):
-            out.mux(p)
+            out.mux(st.encode(fr))
+        out.mux(st.encode(None))
     return buf.getvalue(), suffix
 
 
