@@ -217,11 +217,14 @@ def _refine(src: AudioSource, frames, wins, refiners, data) -> None:
                 for f, (a, z) in zip(fs, ws, strict=True)]
         for (a, _, c, f), x in _windows(src, todo):
             refiners[c].add(np.array([f]), np.array([a]), x[None])
-    seen = set()  # again for the runs that the bounces found where due complete (never one span twice)
+    seen = set()  # again while bounces are found where due: they may complete runs (never one span twice)
     while due := [(a, z, c, run) for c, r in enumerate(refiners) for (a, z), run in r.due() if (a, z, c) not in seen]:
         seen.update(d[:3] for d in due)
+        n0 = sum(len(r.rows) for r in refiners)
         for (a, _, c, run), x in (((d, data[d[0]:d[1], d[2]]) for d in due) if data is not None else _windows(src, due)):
             refiners[c].extend(x, a, run)
+        if sum(len(r.rows) for r in refiners) == n0:
+            break
 
 
 def _windows(src: AudioSource, todo):

@@ -504,8 +504,8 @@ class OnsetRefiner:
             self.rows.append(((a + k) / self.sr, peak, _confidence(snr), snr))
             self.prev_end = int(a + k) + 1
             n = int(round(0.004 * self.sr))
-            self.best = max(self.best, snr)  # the latest clear impact (20 dB, or within 3 dB of the clearest, from 12 dB):
-            if snr >= min(20, max(12, self.best - 3)) and int(k) + n <= y.shape[1]:  # the template of faint ones
+            self.best = max(self.best, snr)  # the latest clear impact (20 dB; until one is, the clearest from 12 dB):
+            if snr >= max(12, min(20, self.best)) and int(k) + n <= y.shape[1]:  # the template of faint ones
                 rails = np.count_nonzero(w[i] == w[i].max()) + np.count_nonzero(w[i] == w[i].min()) > 2  # clipped
                 self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak, rails)
 
