@@ -543,7 +543,7 @@ class OnsetRefiner:
             den = mf[j - 1] - 2 * mf[j] + mf[j + 1]
             onset = (a + s0 + j + frac + (0.5 * (mf[j - 1] - mf[j + 1]) / den if den < 0 else 0.0)) / sr
             snr = 20 * math.log10(mf[j] / sg)
-            w0 = int(onset * sr) - a - int(self.settings.pre_s * sr)  # the picker must agree within 1 ms
+            w0 = int(onset * sr) - a - int(self.settings.pre_s * sr)  # (below MATCH_Z + 1, or clipped) the picker must agree
             w = x[None, w0: w0 + int((self.settings.pre_s + self.settings.post_s + 0.003) * sr)]
             ok, k = _refine_rows(w, sps.sosfilt(self.sos, w - w[:, :1]), np.array([int(onset * sr) - a - w0]),
                                  self.hop, sr, self.var_floor)[:2]
