@@ -202,7 +202,7 @@ def _is_number(v) -> bool:
 
 def numbers_of(fn, args, kwargs):
     """``(bound arguments, [(parameter, field or None, hostile values), ...])``: each number (or string)
-    the call passes; a parameter left at None counts when its annotation says float or int."""
+    the call passes (a path counts as a string); a parameter left at None counts when its annotation says float or int."""
     bound = inspect.signature(fn).bind(*args, **kwargs)
     bound.apply_defaults()
     out = []
@@ -211,7 +211,7 @@ def numbers_of(fn, args, kwargs):
         if _is_number(v) or (v is None and hint in ("float", "int")):
             whole = isinstance(v, (int, np.integer)) or (v is None and hint == "int")
             out.append((name, None, HOSTILE_INT if whole else HOSTILE))
-        elif isinstance(v, str):
+        elif isinstance(v, (str, Path)):  # a file name, as text or a path
             out.append((name, None, HOSTILE_STR))
         if type(v) in BUILD or type(v).__name__ in RECORDS:
             out += [(name, f.name, HOSTILE_INT if isinstance(getattr(v, f.name), int) else HOSTILE)
