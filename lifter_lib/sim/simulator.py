@@ -336,6 +336,9 @@ class _Run:
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
         self.own_ctrl2, self.own_plate, self.raw_plate = controller2, _student_part("plate", plate, 2), plate
+        self.fast = plate is None and flight is None and not s.ball.drag  # the library's own parts
+        # |dY/dtheta| <= L1 / s_min (Eq. 1 by Cauchy-Schwarz, s = sqrt(1 - c^2) >= its least value)
+        self.slope_max = lk.L1 / math.sqrt(1.0 - ((lk.L + lk.L1) / lk.L2) ** 2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
         self.c1state = Controller1State.at_release(0.0, float(s.release_height))
         self.rows = []  # the collision table, one row per hit in the order of _COLUMNS
@@ -444,26 +447,36 @@ class _Run:
         while k < n and not self.code:
             self._k = k
             inputs = self._inputs(k, th, om, n - k)
-            t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
-            for u in inputs:
-                t0 = k * ts
-                TH.append(th)
-                OM.append(om)
-                k += 1
-                if stuck or not (t_up < t0 and t0 + ts < t_down):
+            j, m = 0, len(inputs)
+            while j < m and not (self.code or self.new_plan):
+                i = self._above(k + j, k + m) - k
+                for u in inputs[j:i]:  # the ball is above the stroke all along: the motor's step only
+                    TH.append(th)
+                    OM.append(om)
+                    th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
+                j = i + 1
+                if i < m:  # the ball can be hit (Controller 1 may set targets: a new plan from the next sample)
+                    u, t0 = inputs[i], (k + i) * ts
+                    TH.append(th)
+                    OM.append(om)
                     self.th, self.om = th, om
                     self._sample(t0, t0 + ts, u)
-                    if self.code:
-                        break
-                    t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
-                    if self.new_plan:  # Controller 1 set targets: Controller 2 plans from the next sample
-                        self.new_plan = False
-                        th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
-                        break
-                th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
+                    th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
             U.extend(inputs[: len(TH) - len(U)])
+            k, self.new_plan = len(TH), False
         TH, OM, U = (np.fromiter(x, float, len(x)) for x in (TH, OM, U))
         return self._result(self.times[: len(TH)], TH, OM, U)
+
+    def _above(self, i: int, i_end: int) -> int:
+        """The first sample from ``i`` (``i_end`` if none before it) that the ball is not above the
+        stroke all along, or that a ball at rest needs."""
+        ts, t_down = self.ts, self.t_down
+        if self.stuck or not self.t_up < i * ts:
+            return i
+        i = max(i, min(i_end, int(t_down / ts) - 2))  # those before are above it (by a whole sample)
+        while i < i_end and i * ts + ts < t_down:
+            i += 1
+        return i
 
     def _sample(self, t0: float, te: float, u: float) -> None:
         """Every hit in the sample ``[t0, te]``, in order."""
@@ -474,6 +487,8 @@ class _Run:
                 return
         hits = 0
         while lo < te - 1e-12:
+            if self.fast and self.hit_finder is None and self._clear(t0, te, u, lo):
+                return
             gap = self._gap(t0, u)
             tc = next_hit(gap, lo, te, self.s.xtol) if self.hit_finder is None else self._own_hit(gap, lo, te)
             if tc is None:
@@ -490,6 +505,20 @@ class _Run:
             if self.code or self.stuck:
                 return
             lo = tc + 1e-9
+
+    def _clear(self, t0: float, te: float, u: float, lo: float) -> bool:
+        """No hit can happen in ``[lo, te]``: the plate rises at most ``slope_max |omega|`` from where
+        it was at ``t0`` (or where the flight left it, in this sample), and the ball's flight minus
+        that line is concave, so it stays above zero if it is above at both ends."""
+        if self.t_last_hit >= t0:
+            t_ref, y_ref = self.tb, self.hb
+        else:
+            t_ref, y_ref = t0, plate_height(self.th, *self.dims) - self.y_min
+        _, _, _, A11, _, B1 = self.step
+        w = self.slope_max * max(abs(self.om), abs(A11 * self.om + B1 * u))  # omega is monotone in a sample
+        tb, hb, vb, g = self.tb, self.hb, self.vb, self.ball.g
+        low = min(flight(hb, vb, lo - tb, g)[0] - w * (lo - t_ref), flight(hb, vb, te - tb, g)[0] - w * (te - t_ref))
+        return low - y_ref > 1e-12
 
     def _own_hit(self, gap, lo: float, te: float):
         """A hit finder of the user's (``next_hit`` without ``xtol``), its answer checked."""
