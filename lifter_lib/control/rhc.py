@@ -192,7 +192,7 @@ class Controller2:
             return [0.0] * len(times)
         t0, _, _, tf, dh, n = self._target
         t_next = tf if self._done >= n else min(tf, t0 + self._done * dh)
-        m = max(1, int(np.searchsorted(times, t_next - _EPS)))  # the instants before the next update
+        m = max(1, int(times.searchsorted(t_next - _EPS)))  # the instants before the next update
         C1, C2, tp = self._plan
         return held_input(C1, C2, self.a_model, times[:m] - tp, self.ts, self.hold).tolist()
 

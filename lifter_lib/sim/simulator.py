@@ -346,7 +346,7 @@ class _Run:
         self.rest_from = []  # times at which the ball came to rest on the plate (open control)
         self.code, self.lost_time, self.lost_text = LostReason.NONE, None, ""
         self.stuck = self.lifted = self.new_plan = False
-        self.t_last_hit = -1.0
+        self.t_last_hit, self.t_checked = -1.0, -math.inf
         y0 = self._plate(0.0, 0.0, 0.0)[0]
         if s.release_height <= y0:
             raise LifterError(f"release height {s.release_height:g} m is not above the plate ({y0:.4g} m)")
@@ -507,16 +507,20 @@ class _Run:
             lo = tc + 1e-9
 
     def _clear(self, t0: float, te: float, u: float, lo: float) -> bool:
-        """No hit can happen in ``[lo, te]``: the plate rises at most ``slope_max |omega|`` from where
-        it was at ``t0`` (or where the flight left it, in this sample), and the ball's flight minus
-        that line is concave, so it stays above zero if it is above at both ends."""
-        if self.t_last_hit >= t0:
-            t_ref, y_ref = self.tb, self.hb
-        else:
-            t_ref, y_ref = t0, plate_height(self.th, *self.dims) - self.y_min
+        """No hit can happen in ``[lo, te]``. The plate rises at most ``slope_max |omega|`` (|omega| is
+        largest at an end of a sample) from a point it was at: where the flight left it, or the start
+        of the first of the consecutive samples checked. The ball's flight minus that line is
+        concave: it stays above zero if it is above at both ends."""
         _, _, _, A11, _, B1 = self.step
-        w = self.slope_max * max(abs(self.om), abs(A11 * self.om + B1 * u))  # omega is monotone in a sample
-        tb, hb, vb, g = self.tb, self.hb, self.vb, self.ball.g
+        w = self.slope_max * max(abs(self.om), abs(A11 * self.om + B1 * u))
+        if self.t_last_hit >= t0:
+            self.line = (self.tb, self.hb, w)
+        elif t0 - self.t_checked < 0.5 * self.ts:  # the sample after the last one checked
+            self.line = (*self.line[:2], max(self.line[2], w))
+        else:
+            self.line = (t0, plate_height(self.th, *self.dims) - self.y_min, w)
+        self.t_checked = te
+        (t_ref, y_ref, w), tb, hb, vb, g = self.line, self.tb, self.hb, self.vb, self.ball.g
         low = min(flight(hb, vb, lo - tb, g)[0] - w * (lo - t_ref), flight(hb, vb, te - tb, g)[0] - w * (te - t_ref))
         return low - y_ref > 1e-12
 
