@@ -78,7 +78,7 @@ class Controller1Params:
         require(lo <= yp <= hi, f"Ypref = {yp:.4g} m must lie inside the usable stroke [{lo:.4g}, {hi:.4g}] m")
         object.__setattr__(self, "Ypref", yp)
 
-    @property
+    @cached_property
     def y_limits(self) -> tuple[float, float]:
         """Heights the targets are kept within [m above the lowest point]."""
         s = self.linkage.stroke
@@ -346,8 +346,8 @@ def next_targets(state: Controller1State, meas: Measurement, params: Controller1
             f"hit could not happen: launched at {float(out['V_ba']):.4g} m/s from {meas.Y:.4g} m the ball does not "
             f"come down to {p.Ypref:.4g} m (Eq. 11 has no root)", fail)
     f = {key: float(v) for key, v in out.items()}
-    bad = [key for key, v in f.items() if not math.isfinite(v)]
-    if bad:
+    if not all(map(math.isfinite, f.values())):
+        bad = [key for key, v in f.items() if not math.isfinite(v)]
         raise LifterError(f"Controller 1: the targets of the hit at t = {meas.t:.6g} s are not finite "
                           f"({', '.join(bad)}): the gains, the sums or the measurement are too large")
     targets = Targets(f["t_hit"], f["T_ref"], f["Y_ref"], f["V_ref"], f["M_ref"], f["Vm_ref"], f["V_bf"],

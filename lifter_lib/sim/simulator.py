@@ -326,7 +326,7 @@ class _Run:
         self.ts, self.a, self.alpha, self.u_max = motor.ts, motor.a, motor.alpha, motor.u_max
         Ad, Bd = motor.discrete
         self.step = tuple(float(v) for v in (*Ad.ravel(), *Bd))  # A00, A01, A10, A11, B0, B1
-        self.rng = np.random.default_rng(s.seed)
+        self.rng = np.random.default_rng(s.seed) if s.mic_jitter > 0 or s.pot_noise > 0 else None
         self.open_control = s.controller == "open"
         self.controller1 = next_targets if controller1 is None else controller1
         self.own_flight, self.hit_finder = _student_part("flight", flight, 2), hit_finder
@@ -336,7 +336,7 @@ class _Run:
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
         self.own_ctrl2, self.own_plate, self.raw_plate = controller2, _student_part("plate", plate, 2), plate
-        self.fast = plate is None and flight is None and not s.ball.drag  # the library's own parts
+        self.bound = plate is flight is hit_finder is None and not s.ball.drag  # the library's own parts
         # |dY/dtheta| <= L1 / s_min (Eq. 1 by Cauchy-Schwarz, s = sqrt(1 - c^2) >= its least value)
         self.slope_max = lk.L1 / math.sqrt(1.0 - ((lk.L + lk.L1) / lk.L2) ** 2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
@@ -443,22 +443,22 @@ class _Run:
         self.times = np.arange(n) * ts  # the sample instants
         _, A01, _, A11, B0, B1 = self.step  # Ad = [[1, A01], [0, A11]] (zoh_matrices)
         TH, OM, U = [], [], []
-        th, om, k = self.th, self.om, 0
+        add_th, add_om, th, om, k = TH.append, OM.append, self.th, self.om, 0
         while k < n and not self.code:
             self._k = k
             inputs = self._inputs(k, th, om, n - k)
             j, m = 0, len(inputs)
             while j < m and not (self.code or self.new_plan):
-                i = self._above(k + j, k + m) - k
-                for u in inputs[j:i]:  # the ball is above the stroke all along: the motor's step only
-                    TH.append(th)
-                    OM.append(om)
+                i = self._above(k + j, k + m) - k  # before it, the ball is above the stroke: the motor's step only
+                for u in inputs[j:i]:
+                    add_th(th)
+                    add_om(om)
                     th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
                 j = i + 1
                 if i < m:  # the ball can be hit (Controller 1 may set targets: a new plan from the next sample)
                     u, t0 = inputs[i], (k + i) * ts
-                    TH.append(th)
-                    OM.append(om)
+                    add_th(th)
+                    add_om(om)
                     self.th, self.om = th, om
                     self._sample(t0, t0 + ts, u)
                     th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
@@ -487,7 +487,7 @@ class _Run:
                 return
         hits = 0
         while lo < te - 1e-12:
-            if self.fast and self.hit_finder is None and self._clear(t0, te, u, lo):
+            if self.bound and self._clear(t0, te, u, lo):
                 return
             gap = self._gap(t0, u)
             tc = next_hit(gap, lo, te, self.s.xtol) if self.hit_finder is None else self._own_hit(gap, lo, te)
