@@ -76,10 +76,7 @@ def _newton1(gap, a: float, b: float, ga: float, gb: float, xtol: float) -> floa
         f, df = gap(t)
         if f == 0.0:
             return t
-        if f > 0.0:
-            a = t
-        else:
-            b = t
+        a, b = (t, b) if f > 0.0 else (a, t)
         step = f / df if df != 0.0 else math.inf
         if abs(step) < xtol:  # Newton has converged (its next step is below the tolerance)
             return min(max(t - step, a), b)

@@ -165,11 +165,9 @@ class Controller2:
 
     def _update(self, t: float, x) -> bool:
         """Re-plan if an update instant has been reached; False where the input is 0 V."""
-        if self._target is None:
+        if self._target is None or t >= self._target[3] - _EPS:
             return False
-        t0, _, _, tf, dh, n = self._target
-        if t >= tf - _EPS:
-            return False
+        t0, _, _, _, dh, n = self._target
         due = updates_due(t, t0, dh, n)
         if due > self._done:
             self._replan(t, x)
@@ -272,8 +270,7 @@ def _run(plant: Motor, x0, yT, vT, T, a_model, hold, **scheme) -> MotorRun:
     for k in range(n):
         u[k] = plant.saturate(controller.input(k * plant.ts, x[k]))
         x[k + 1] = Ad @ x[k] + Bd * u[k]
-    return MotorRun(np.arange(n + 1) * plant.ts, x[:, 0], x[:, 1], u, np.asarray(controller.replans),
-                    (yT, vT, T))
+    return MotorRun(np.arange(n + 1) * plant.ts, x[:, 0], x[:, 1], u, np.asarray(controller.replans), (yT, vT, T))
 
 
 def open_loop(plant: Motor, x0, yT, vT, T, *, a_model: float | None = None, hold: str = "mid") -> MotorRun:

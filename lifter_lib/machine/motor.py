@@ -25,8 +25,7 @@ def _phi(alpha, t):
         p2 = (t * t * (0.5 - x / 6.0 + x * x / 24.0 - x**3 / 120.0) if abs(x) < 1e-3
               else (x + math.expm1(-x)) / (alpha * alpha))
         return p1, p2, math.exp(-x)
-    x = np.asarray(x, dtype=float)
-    t = np.asarray(t, dtype=float)
+    x, t = np.asarray(x, dtype=float), np.asarray(t, dtype=float)
     if x.size and np.max(np.abs(x)) < 0.05:  # one series for all three (every sample of the batch)
         h = _H[0]
         for c in _H[1:]:

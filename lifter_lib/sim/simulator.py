@@ -331,18 +331,15 @@ class _Run:
         self.controller1 = next_targets if controller1 is None else controller1
         self.own_flight, self.hit_finder = _student_part("flight", flight, 2), hit_finder
         self.impact = _impact if impact is None else _student_part("impact", impact, 1)
-        self.th = s.theta_start
-        self.om = float(s.crank_speed) if self.open_control else 0.0
+        self.th, self.om = s.theta_start, (float(s.crank_speed) if self.open_control else 0.0)
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
         self.own_ctrl2, self.own_plate, self.raw_plate = controller2, _student_part("plate", plate, 2), plate
         self.bound = plate is flight is hit_finder is None and not s.ball.drag  # the library's own parts
-        # |dY/dtheta| <= L1 / s_min (Eq. 1 by Cauchy-Schwarz, s = sqrt(1 - c^2) >= its least value)
-        self.slope_max = lk.L1 / math.sqrt(1.0 - ((lk.L + lk.L1) / lk.L2) ** 2)
+        self.slope_max = lk.L1 / math.sqrt(1.0 - ((lk.L + lk.L1) / lk.L2) ** 2)  # >= |dY/dtheta| (Eq. 1, |c| <= (L+L1)/L2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
         self.c1state = Controller1State.at_release(0.0, float(s.release_height))
-        self.rows = []  # the collision table, one row per hit in the order of _COLUMNS
-        self.segments = []  # (start time, height, speed) of every free flight
+        self.rows, self.segments = [], []  # the collision table (rows of _COLUMNS); every flight's (start, height, speed)
         self.rest_from = []  # times at which the ball came to rest on the plate (open control)
         self.code, self.lost_time, self.lost_text = LostReason.NONE, None, ""
         self.stuck = self.lifted = self.new_plan = False
@@ -362,8 +359,7 @@ class _Run:
     def _ball(self, t: float):
         """The ball's height and speed at ``t`` in the current flight."""
         if self.own_flight is not None:
-            h, v = self.own_flight(self.hb, self.vb, t - self.tb)
-            return float(h), float(v)
+            return self.own_flight(self.hb, self.vb, t - self.tb)  # floats (_student_part)
         if self.ball.drag:
             return self.ball.state(self.hb, self.vb, t - self.tb)
         return flight(self.hb, self.vb, t - self.tb, self.ball.g)
@@ -412,8 +408,7 @@ class _Run:
         x, first = np.array([th, om]), self.c2_target is not None
         if first:  # Controller 1 has just set a target: a new generator
             t0, yT, vT, tf = self.c2_target
-            self.c2_target = None
-            s = self.s
+            s, self.c2_target = self.s, None
             gen = self.own_ctrl2(t0, x.copy(), yT, vT, tf, N=s.N, a_model=float(s.a_model or self.a), ts=self.ts)
             if not (hasattr(gen, "send") and hasattr(gen, "__next__")):
                 raise LifterError(f"controller2 returned {_what(gen)}; it must be a generator (a function with "
@@ -468,8 +463,7 @@ class _Run:
         return self._result(self.times[: len(TH)], TH, OM, U)
 
     def _above(self, i: int, i_end: int) -> int:
-        """The first sample from ``i`` (``i_end`` if none before it) that the ball is not above the
-        stroke all along, or that a ball at rest needs."""
+        """The first sample from ``i`` (or ``i_end``) the ball is not above the stroke all along, or rests in."""
         ts, t_down = self.ts, self.t_down
         if self.stuck or not self.t_up < i * ts:
             return i
@@ -507,10 +501,8 @@ class _Run:
             lo = tc + 1e-9
 
     def _clear(self, t0: float, te: float, u: float, lo: float) -> bool:
-        """No hit can happen in ``[lo, te]``. The plate rises at most ``slope_max |omega|`` (|omega| is
-        largest at an end of a sample) from a point it was at: where the flight left it, or the start
-        of the first of the consecutive samples checked. The ball's flight minus that line is
-        concave: it stays above zero if it is above at both ends."""
+        """No hit in ``[lo, te]``: the ball (concave) is above a line the plate stays under at both ends, the
+        line from where the flight left the plate (or the first sample checked in a row) at slope_max |omega|."""
         _, _, _, A11, _, B1 = self.step
         w = self.slope_max * max(abs(self.om), abs(A11 * self.om + B1 * u))
         if self.t_last_hit >= t0:
@@ -601,12 +593,11 @@ class _Run:
         self.c1state = state
         if tg.t_hit <= te + self.ts:
             self._lose(tc, LostReason.EARLY)
-        else:
-            if self.own_ctrl2 is None:
-                self.ctrl2.start(te, (self.th, self.om), float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
-            else:  # the generator starts at the next sample, from the state measured there
-                self.c2_target = (te, float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
-            self.new_plan = True
+        elif self.own_ctrl2 is None:
+            self.ctrl2.start(te, (self.th, self.om), float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+        else:  # the generator starts at the next sample, from the state measured there
+            self.c2_target = (te, float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+        self.new_plan = True  # (a lost run ends all the same)
         return float(tg.t_hit), float(tg.Y_ref), float(tg.V_ref)
 
     def _own_plate_trace(self, TH: np.ndarray) -> np.ndarray:
@@ -624,21 +615,14 @@ class _Run:
     def _result(self, t, TH, OM, U) -> SimResult:
         table = np.array(self.rows, dtype=float).reshape(-1, len(_COLUMNS))
         colls = Collisions(*table.T.copy())
-        if self.own_plate is None:
-            plate = plate_height(TH, *self.dims) - self.y_min
-        else:
-            plate = self._own_plate_trace(TH)
+        plate = plate_height(TH, *self.dims) - self.y_min if self.own_plate is None else self._own_plate_trace(TH)
         ball = _heights(t, self.segments, self.ball)
         for t_rest in self.rest_from:  # a resting ball rides the plate until its next flight
             nxt = [seg[0] for seg in self.segments if seg[0] > t_rest]
             ride = (t >= t_rest) & (t < (nxt[0] if nxt else np.inf))
             ball[ride] = plate[ride]
-        if self.code:
-            status = "lost"
-        elif self.open_control and self.stuck:
-            status = "resting"
-        else:
-            status = ("not hit", "hit once", "lifting")[min(len(colls), 2)]
+        status = ("lost" if self.code else "resting" if self.open_control and self.stuck
+                  else ("not hit", "hit once", "lifting")[min(len(colls), 2)])
         return SimResult(t, ball, plate, TH, OM, U, colls, status, self.lost_time, self.lost_text, self.s, self.code)
 
 
