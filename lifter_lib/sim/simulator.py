@@ -503,16 +503,16 @@ class _Run:
     def _clear(self, t0: float, te: float, u: float, lo: float) -> bool:
         """No hit in ``[lo, te]``: the ball (concave) is above a line the plate stays under at both ends, the
         line from where the flight left the plate (or the first sample checked in a row) at slope_max |omega|."""
-        _, _, _, A11, _, B1 = self.step
-        w = self.slope_max * max(abs(self.om), abs(A11 * self.om + B1 * u))
+        om, (_, _, _, A11, _, B1) = self.om, self.step
+        w = self.slope_max * max(abs(om), abs(A11 * om + B1 * u))
         if self.t_last_hit >= t0:
-            self.line = (self.tb, self.hb, w)
+            self.line = self.tb, self.hb
         elif t0 - self.t_checked < 0.5 * self.ts:  # the sample after the last one checked
-            self.line = (*self.line[:2], max(self.line[2], w))
+            w = max(w, self.w_line)
         else:
-            self.line = (t0, plate_height(self.th, *self.dims) - self.y_min, w)
-        self.t_checked = te
-        (t_ref, y_ref, w), tb, hb, vb, g = self.line, self.tb, self.hb, self.vb, self.ball.g
+            self.line = t0, plate_height(self.th, *self.dims) - self.y_min
+        self.t_checked, self.w_line, (t_ref, y_ref) = te, w, self.line
+        tb, hb, vb, g = self.tb, self.hb, self.vb, self.ball.g
         low = min(flight(hb, vb, lo - tb, g)[0] - w * (lo - t_ref), flight(hb, vb, te - tb, g)[0] - w * (te - t_ref))
         return low - y_ref > 1e-12
 
