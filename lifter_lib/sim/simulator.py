@@ -332,25 +332,25 @@ class _Run:
         self.ts, self.a, self.alpha, self.u_max = motor.ts, motor.a, motor.alpha, motor.u_max
         Ad, Bd = motor.discrete
         self.step = tuple(float(v) for v in (*Ad.ravel(), *Bd))  # A00, A01, A10, A11, B0, B1
-        self.rng = np.random.default_rng(s.seed)
+        self.rng = np.random.default_rng(s.seed) if s.mic_jitter > 0 or s.pot_noise > 0 else None
         self.open_control = s.controller == "open"
         self.controller1 = next_targets if controller1 is None else controller1
         self.own_flight, self.hit_finder = _student_part("flight", flight, 2), _student_part("next_hit", hit_finder, None)
         self.impact = _impact if impact is None else _student_part("impact", impact, 1)
-        self.th = s.theta_start
-        self.om = float(s.crank_speed) if self.open_control else 0.0
+        self.th, self.om = s.theta_start, (float(s.crank_speed) if self.open_control else 0.0)
         self.u_open = self.alpha * self.om / self.a
         self.ctrl2 = Controller2(N=s.N, a_model=float(s.a_model or self.a), ts=self.ts, hold=s.hold)
-        self.own_ctrl2, self.raw_plate = _student_part("controller2", controller2, None), plate
-        self.own_plate = _student_part("plate", plate, 2)
+        self.own_ctrl2 = _student_part("controller2", controller2, None)
+        self.own_plate, self.raw_plate = _student_part("plate", plate, 2), plate
+        self.bound = plate is flight is hit_finder is None and not s.ball.drag  # the library's own parts
+        self.slope_max = lk.L1 / math.sqrt(1.0 - ((lk.L + lk.L1) / lk.L2) ** 2)  # >= |dY/dtheta| (Eq. 1, |c| <= (L+L1)/L2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
         self.c1state = Controller1State.at_release(0.0, float(s.release_height))
-        self.rows = []  # the collision table, one row per hit in the order of _COLUMNS
-        self.segments = []  # (start time, height, speed) of every free flight
+        self.rows, self.segments = [], []  # the collision table (rows of _COLUMNS); every flight's (start, height, speed)
         self.rest_from = []  # times at which the ball came to rest on the plate (open control)
         self.code, self.lost_time, self.lost_text = LostReason.NONE, None, ""
         self.stuck = self.lifted = self.new_plan = False
-        self.t_last_hit = -1.0
+        self.t_last_hit, self.t_checked = -1.0, -math.inf
         y0 = self._plate(0.0, 0.0, 0.0)[0]
         if s.release_height <= y0:
             raise LifterError(f"release height {s.release_height:g} m is not above the plate ({y0:.4g} m)")
@@ -366,8 +366,7 @@ class _Run:
     def _ball(self, t: float):
         """The ball's height and speed at ``t`` in the current flight."""
         if self.own_flight is not None:
-            h, v = self.own_flight(self.hb, self.vb, t - self.tb)
-            return float(h), float(v)
+            return self.own_flight(self.hb, self.vb, t - self.tb)  # floats (_student_part)
         if self.ball.drag:
             return self.ball.state(self.hb, self.vb, t - self.tb)
         return flight(self.hb, self.vb, t - self.tb, self.ball.g)
@@ -416,8 +415,8 @@ class _Run:
         x, first = np.array([th, om]), self.c2_target is not None
         if first:  # Controller 1 has just set a target: a new generator
             t0, yT, vT, tf = self.c2_target
-            self.c2_target = None
-            gen = self.own_ctrl2(t0, x.copy(), yT, vT, tf, N=self.s.N, a_model=float(self.s.a_model or self.a), ts=self.ts)
+            s, self.c2_target = self.s, None
+            gen = self.own_ctrl2(t0, x.copy(), yT, vT, tf, N=s.N, a_model=float(s.a_model or self.a), ts=self.ts)
             if not (hasattr(gen, "send") and hasattr(gen, "__next__")):
                 raise LifterError(f"controller2 returned {_what(gen)}; it must be a generator (a function with "
                                   "`x = yield u` inside) that yields one input per sample")
@@ -446,30 +445,39 @@ class _Run:
         self.times = np.arange(n) * ts  # the sample instants
         _, A01, _, A11, B0, B1 = self.step  # Ad = [[1, A01], [0, A11]] (zoh_matrices)
         TH, OM, U = [], [], []
-        th, om, k = self.th, self.om, 0
+        add_th, add_om, th, om, k = TH.append, OM.append, self.th, self.om, 0
         while k < n and not self.code:
             self._k = k
             inputs = self._inputs(k, th, om, n - k)
-            t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
-            for u in inputs:
-                t0 = k * ts
-                TH.append(th)
-                OM.append(om)
-                k += 1
-                if stuck or not (t_up < t0 and t0 + ts < t_down):
+            j, m = 0, len(inputs)
+            while j < m and not (self.code or self.new_plan):
+                i = self._above(k + j, k + m) - k  # before it, the ball is above the stroke: the motor's step only
+                for u in inputs[j:i]:
+                    add_th(th)
+                    add_om(om)
+                    th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
+                j = i + 1
+                if i < m:  # the ball can be hit (Controller 1 may set targets: a new plan from the next sample)
+                    u, t0 = inputs[i], (k + i) * ts
+                    add_th(th)
+                    add_om(om)
                     self.th, self.om = th, om
                     self._sample(t0, t0 + ts, u)
-                    if self.code:
-                        break
-                    t_up, t_down, stuck = self.t_up, self.t_down, self.stuck
-                    if self.new_plan:  # Controller 1 set targets: Controller 2 plans from the next sample
-                        self.new_plan = False
-                        th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
-                        break
-                th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
+                    th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
             U.extend(inputs[: len(TH) - len(U)])
+            k, self.new_plan = len(TH), False
         TH, OM, U = (np.fromiter(x, float, len(x)) for x in (TH, OM, U))
         return self._result(self.times[: len(TH)], TH, OM, U)
+
+    def _above(self, i: int, i_end: int) -> int:
+        """The first sample from ``i`` (or ``i_end``) the ball is not above the stroke all along, or rests in."""
+        ts, t_down = self.ts, self.t_down
+        if self.stuck or not self.t_up < i * ts:
+            return i
+        i = max(i, min(i_end, int(t_down / ts) - 2))  # those before are above it (by a whole sample)
+        while i < i_end and i * ts + ts < t_down:
+            i += 1
+        return i
 
     def _sample(self, t0: float, te: float, u: float) -> None:
         """Every hit in the sample ``[t0, te]``, in order."""
@@ -480,6 +488,8 @@ class _Run:
                 return
         hits = 0
         while lo < te - 1e-12:
+            if self.bound and self._clear(t0, te, u, lo):
+                return
             gap = self._gap(t0, u)
             tc = next_hit(gap, lo, te, self.s.xtol) if self.hit_finder is None else self._own_hit(gap, lo, te)
             if tc is None:
@@ -496,6 +506,22 @@ class _Run:
             if self.code or self.stuck:
                 return
             lo = tc + 1e-9
+
+    def _clear(self, t0: float, te: float, u: float, lo: float) -> bool:
+        """No hit in ``[lo, te]``: the ball (concave) is above a line the plate stays under at both ends, the
+        line from where the flight left the plate (or the first sample checked in a row) at slope_max |omega|."""
+        om, (_, _, _, A11, _, B1) = self.om, self.step
+        w = self.slope_max * max(abs(om), abs(A11 * om + B1 * u))
+        if self.t_last_hit >= t0:
+            self.line = self.tb, self.hb
+        elif t0 - self.t_checked < 0.5 * self.ts:  # the sample after the last one checked
+            w = max(w, self.w_line)
+        else:
+            self.line = t0, plate_height(self.th, *self.dims) - self.y_min
+        self.t_checked, self.w_line, (t_ref, y_ref) = te, w, self.line
+        tb, hb, vb, g = self.tb, self.hb, self.vb, self.ball.g
+        low = min(flight(hb, vb, lo - tb, g)[0] - w * (lo - t_ref), flight(hb, vb, te - tb, g)[0] - w * (te - t_ref))
+        return low - y_ref > 1e-12
 
     def _own_hit(self, gap, lo: float, te: float):
         """A hit finder of the user's (``next_hit`` without ``xtol``), its answer checked."""
@@ -578,12 +604,11 @@ class _Run:
         self.c1state = state
         if tg.t_hit <= te + self.ts:
             self._lose(tc, LostReason.EARLY)
-        else:
-            if self.own_ctrl2 is None:
-                self.ctrl2.start(te, (self.th, self.om), float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
-            else:  # the generator starts at the next sample, from the state measured there
-                self.c2_target = (te, float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
-            self.new_plan = True
+        elif self.own_ctrl2 is None:
+            self.ctrl2.start(te, (self.th, self.om), float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+        else:  # the generator starts at the next sample, from the state measured there
+            self.c2_target = (te, float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+        self.new_plan = True  # (a lost run ends all the same)
         return float(tg.t_hit), float(tg.Y_ref), float(tg.V_ref)
 
     def _own_plate_trace(self, TH: np.ndarray) -> np.ndarray:
@@ -601,21 +626,14 @@ class _Run:
     def _result(self, t, TH, OM, U) -> SimResult:
         table = np.array(self.rows, dtype=float).reshape(-1, len(_COLUMNS))
         colls = Collisions(*table.T.copy())
-        if self.own_plate is None:
-            plate = plate_height(TH, *self.dims) - self.y_min
-        else:
-            plate = self._own_plate_trace(TH)
+        plate = plate_height(TH, *self.dims) - self.y_min if self.own_plate is None else self._own_plate_trace(TH)
         ball = _heights(t, self.segments, self.ball)
         for t_rest in self.rest_from:  # a resting ball rides the plate until its next flight
             nxt = [seg[0] for seg in self.segments if seg[0] > t_rest]
             ride = (t >= t_rest) & (t < (nxt[0] if nxt else np.inf))
             ball[ride] = plate[ride]
-        if self.code:
-            status = "lost"
-        elif self.open_control and self.stuck:
-            status = "resting"
-        else:
-            status = ("not hit", "hit once", "lifting")[min(len(colls), 2)]
+        status = ("lost" if self.code else "resting" if self.open_control and self.stuck
+                  else ("not hit", "hit once", "lifting")[min(len(colls), 2)])
         return SimResult(t, ball, plate, TH, OM, U, colls, status, self.lost_time, self.lost_text, self.s, self.code)
 
 
