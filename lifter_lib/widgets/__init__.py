@@ -128,16 +128,14 @@ class LiveApp(W.VBox):
         return True
 
     def _say(self, text: str, error: bool = False, figure: bool = False) -> None:
-        """Set the caption (a message when ``error``); push the figure to the screen."""
+        """Push the figure to the screen, then set the caption (a message when ``error``)."""
+        if self._displayed and figure:
+            self._show_figure(update=True)
         self.message, self.error = text, error
         style = "white-space:pre-wrap;font-family:monospace;font-size:12px;min-height:1.4em"
         caption = f'<div style="{style}{";color:#b00000" if error else ""}">{html.escape(text)}</div>'
         if self.caption.value != caption:
             self.caption.value = caption
-        if self._displayed and figure:
-            from IPython.display import update_display
-
-            update_display(self._figure_bundle(), raw=True, display_id=self._figure_id)
 
     def _on_change(self, change) -> None:
         loop = _kernel_event()
@@ -158,16 +156,21 @@ class LiveApp(W.VBox):
         except Exception as exc:  # noqa: BLE001 - a callback must never die silently
             self._say(f"Error while drawing: {type(exc).__name__}: {exc}", error=True)
 
-    def _figure_bundle(self) -> dict:
-        return {"image/png": base64.b64encode(self.png).decode("ascii"),
-                "text/plain": f"<figure: {type(self.view).__name__}>"}
+    def _show_figure(self, update: bool = False) -> None:
+        """Show (or replace) the PNG, with its size in pixels: the page keeps its place while it loads."""
+        from IPython.display import display
+
+        w, h = self.live.fig.canvas.get_width_height(physical=True)
+        display({"image/png": base64.b64encode(self.png).decode("ascii"),
+                 "text/plain": f"<figure: {type(self.view).__name__}>"}, metadata={"image/png": {"width": w, "height": h}},
+                raw=True, update=update, display_id=self._figure_id)
 
     def _ipython_display_(self) -> None:
         """Show the controls and the caption (one widget), then the figure (an output updated in place)."""
         from IPython.display import display
 
         display(self._repr_mimebundle_(), raw=True)
-        display(self._figure_bundle(), raw=True, display_id=self._figure_id)
+        self._show_figure()
         self._displayed = True
 
 
