@@ -151,8 +151,9 @@ def test_live_png_decodes_to_the_rendered_pixels():
 
     live = LiveFigure(_LineView(new_figure((3, 2))))
     live.view.update(1.0)
-    png = live.png()
-    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), live.render())
+    img = Image.open(io.BytesIO(live.png()))
+    assert img.mode == "RGB"  # the figure is opaque: sent without its alpha channel
+    assert np.array_equal(np.asarray(img.convert("RGBA")), live.render())
 
 
 def test_png_strips_reused_only_where_the_pixels_did_not_change():

@@ -23,7 +23,7 @@ def new_figure(figsize=(8.0, 3.6), dpi: float = 100) -> Figure:
 
 
 def png_of(rgba: np.ndarray, strips: dict | None = None) -> bytes:
-    """Encode RGBA pixels (``canvas.buffer_rgba()``) as PNG.
+    """Encode RGBA pixels (``canvas.buffer_rgba()``) as PNG (RGB when every pixel is opaque).
 
     Every row keeps PNG filter type 0 (none) and zlib runs at level 1. Pillow tries all five row
     filters on every row; for flat-coloured plots that costs about twice the time and gains
@@ -35,9 +35,11 @@ def png_of(rgba: np.ndarray, strips: dict | None = None) -> bytes:
     compressed again.
     """
     h, w = rgba.shape[:2]
-    rows = np.empty((h, 1 + 4 * w), np.uint8)
+    c = 3 if rgba[..., 3].min() == 255 else 4  # bytes per pixel
+    rows = np.empty((h, 1 + c * w), np.uint8)
     rows[:, 0] = 0  # each row starts with its filter type: none
-    rows[:, 1:] = rgba.reshape(h, 4 * w)
+    for k in range(c):
+        rows[:, 1 + k::c] = rgba[..., k]
     strips = {} if strips is None else strips
     parts = []
     for i in range(0, h, 16):
@@ -52,7 +54,7 @@ def png_of(rgba: np.ndarray, strips: dict | None = None) -> bytes:
     def chunk(kind: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
-    header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)  # 8-bit RGBA, no interlace
+    header = struct.pack(">IIBBBBB", w, h, 8, 2 if c == 3 else 6, 0, 0, 0)  # 8-bit RGB(A), no interlace
     return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", idat) + chunk(b"IEND", b"")
 
 
