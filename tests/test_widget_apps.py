@@ -130,6 +130,30 @@ def test_apps_run_the_function_they_are_given():
     assert app.png == b""
 
 
+def test_a_function_that_returns_the_wrong_thing_is_told_what_to_return():
+    def my_sim(setup):
+        return len(setup.hr)  # the number of phases, not the run
+
+    def my_analysis(setup):
+        return None  # a stub that forgot to return
+
+    def my_detect(rec, settings):
+        return list(acoustics.detect_impacts(rec, settings).times)  # the times, not the Impacts
+
+    def my_bug(setup):
+        raise ValueError("first line\nsecond line")
+
+    from lifter_lib.sound.synth import drop_impacts, render
+
+    rec = acoustics.load_recording(render(*drop_impacts(0.3, 0.65), 48_000), 48_000)
+    for app, says in [(lifting.lifting_app(simulate=my_sim), "simulate=my_sim returned int; it must return SimResult"),
+                      (lifting.open_control_app(simulate=my_sim), "simulate=my_sim returned int; it must return SimResult"),
+                      (beyond.gains_app(4.0, analyse=my_analysis), "analyse=my_analysis returned NoneType; it must return LoopAnalysis"),
+                      (wa.detector_explorer(rec, detect=my_detect), "detect=my_detect returned list; it must return Impacts"),
+                      (lifting.lifting_app(simulate=my_bug), "(simulate=my_bug): ValueError: first line second line")]:
+        assert app.error and says in app.message and "\n" not in app.message, app.message
+
+
 def test_each_app_takes_its_function():
     from lifter_lib.machine.linkage import Linkage
     from lifter_lib.sim import simulate

@@ -255,13 +255,13 @@ def envelope(rec: Recording, settings: DetectorSettings = DetectorSettings()) ->
 
 def _as_recording(rec) -> Recording:
     """``rec`` if it is a :class:`Recording`, else a :class:`LifterError`."""
-    require(isinstance(rec, Recording), f"expected a Recording (from load_recording), got {type(rec).__name__}")
+    require(isinstance(rec, Recording), f"rec must be a Recording (from load_recording), got {type(rec).__name__}")
     return rec
 
 
 def as_settings(settings) -> DetectorSettings:
     """``settings`` if it is a :class:`DetectorSettings`, else a :class:`LifterError`."""
-    require(isinstance(settings, DetectorSettings), f"expected DetectorSettings, got {type(settings).__name__}")
+    require(isinstance(settings, DetectorSettings), f"settings must be a DetectorSettings, got {type(settings).__name__}")
     return settings
 
 

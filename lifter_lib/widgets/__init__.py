@@ -19,7 +19,7 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..errors import LifterError
+from ..errors import LifterError, require
 from ..plots.live import LiveFigure, View, png_of
 
 STYLE = {"description_width": "initial"}
@@ -46,6 +46,13 @@ def slider(value, lo, hi, step, label, *, continuous: bool = False, fmt: str | N
     if fmt is not None:
         kw["readout_format"] = fmt
     return W.IntSlider(**kw) if ints else W.FloatSlider(**kw)
+
+
+def returned(value, cls, param: str, fn):
+    """``value``, what ``fn`` (given as ``param``) returned, if it is a ``cls``; else a LifterError saying so."""
+    require(isinstance(value, cls), f"{param}={getattr(fn, '__name__', type(fn).__name__)} returned "
+                                    f"{type(value).__name__}; it must return {cls.__name__}")
+    return value
 
 
 def _kernel_event() -> asyncio.AbstractEventLoop | None:
@@ -114,7 +121,8 @@ class LiveApp(W.VBox):
             if raise_unexpected and not self.user_code:
                 raise
             who = ", ".join(f"{k}={getattr(f, '__name__', type(f).__name__)}" for k, f in self.user_code.items())
-            self._say(f"Error in {f'your function ({who})' if who else 'the view'}: {type(exc).__name__}: {exc}", error=True)
+            why = " ".join(str(exc).split())  # one line, whatever the student's message holds
+            self._say(f"Error in {f'your function ({who})' if who else 'the view'}: {type(exc).__name__}: {why}", error=True)
             return False
         self.result = result
         pixels = self.live.render()

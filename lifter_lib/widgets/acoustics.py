@@ -18,7 +18,7 @@ from ..plots.live import new_figure
 from ..sound.analysis import Analysis
 from ..sound.detection import Impacts, envelope, envelope_from_energy
 from ..sound.loading import Recording
-from . import LiveApp, show, slider
+from . import LiveApp, returned, show, slider
 
 #: what the upload button accepts: recordings (soundfile or FFmpeg) and phyphox exports
 UPLOAD_ACCEPT = ".wav,.flac,.aif,.aiff,.ogg,.oga,.opus,.mp3,.m4a,.mp4,.aac,.webm,.weba,.xlsx,.csv,.zip"
@@ -212,7 +212,7 @@ def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
 
     def compute(threshold_db, hold_off_ms, jump_db):
         s = A.DetectorSettings(threshold_db=threshold_db, hold_off_s=hold_off_ms / 1000, jump_db=jump_db)
-        imp = detect(rec, s)
+        imp = returned(detect(rec, s), Impacts, "detect", detect)
         key = np.asarray(imp.times, dtype=float).tobytes()
         if key not in lines:
             lines.clear()

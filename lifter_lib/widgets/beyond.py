@@ -9,25 +9,28 @@ import ipywidgets as W
 
 from ..errors import LifterError, require_positive
 from ..plots.live import new_figure
-from . import LiveApp, slider
+from . import LiveApp, returned, slider
 
 
 def _gains_result(Kp, Ki, Kpy, Kiy, e_real, gain_units, *, duration=16.0, simulate=None, analyse=None) -> dict:
     """What :class:`~lifter_lib.plots.beyond.GainsView` draws for one set of gains."""
     from ..sim.presets import preset
+    from ..sim.simulator import SimResult
     from ..sim.simulator import simulate as sim_simulate
-    from ..stability.bounce_map import LoopSetup, analyse_loop
+    from ..stability.bounce_map import LoopAnalysis, LoopSetup, analyse_loop
 
     simulate, analyse = simulate or sim_simulate, analyse or analyse_loop
     base = preset("fig11", duration=duration)
     c1 = replace(base.c1, Kp=Kp, Ki=Ki, Kpy=Kpy, Kiy=Kiy, gain_units=gain_units)
     s = replace(base, c1=c1, e_real=e_real)
-    r = simulate(s)
+    r = returned(simulate(s), SimResult, "simulate", simulate)
     try:
         an = analyse(LoopSetup(Hr=0.25, e_real=e_real, c1=c1))
-        lam, head = an.eigenvalues, f"Hr = 0.25 m: max |λ| = {an.spectral_radius:.3f}"
     except LifterError as exc:
         lam, head = None, f"Hr = 0.25 m: no fixed point ({exc})"
+    else:  # (a wrong return is the student's error, not "no fixed point")
+        an = returned(an, LoopAnalysis, "analyse", analyse)
+        lam, head = an.eigenvalues, f"Hr = 0.25 m: max |λ| = {an.spectral_radius:.3f}"
     hr_t = [t for t, _ in s.hr] + [s.duration]
     hr_h = [h for _, h in s.hr] + [s.hr[-1][1]]
     return {"eigenvalues": lam, "collisions": r.collisions, "hr": (hr_t, hr_h),

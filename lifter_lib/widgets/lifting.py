@@ -8,8 +8,9 @@ from ..machine.motor import Motor
 from ..plots.lifting import RunView
 from ..plots.live import new_figure
 from ..sim.presets import preset
+from ..sim.simulator import SimResult
 from ..sim.simulator import simulate as sim_simulate
-from . import LiveApp, slider
+from . import LiveApp, returned, slider
 
 
 def _lifting_setup(base="fig11", e_error=-0.02, Kp=30.0, Ki=3.0, Kpy=10.0, Kiy=5.0, N=4, hr1=0.25, hr2=0.4,
@@ -52,7 +53,7 @@ def lifting_app(base="fig11", *, simulate=None) -> LiveApp:
     }
 
     def compute(**v):
-        return simulate(_lifting_setup(base, duration=s.duration, **v))
+        return returned(simulate(_lifting_setup(base, duration=s.duration, **v)), SimResult, "simulate", simulate)
 
     return LiveApp(compute, RunView(new_figure((9, 8)), "controller1"), controls,
                    failure="Cannot simulate", user_code=user)
@@ -78,8 +79,8 @@ def open_control_app(*, simulate=None) -> LiveApp:
     }
 
     def compute(crank_speed, release_height, duration):
-        r = simulate(preset("open-loop", crank_speed=crank_speed, release_height=release_height,
-                            duration=duration))
+        r = returned(simulate(preset("open-loop", crank_speed=crank_speed, release_height=release_height,
+                                     duration=duration)), SimResult, "simulate", simulate)
         return r, f"constant crank speed {crank_speed:g} rad/s: {r.status}, {len(r.collisions)} hits"
 
     return LiveApp(compute, RunView(new_figure((9, 8)), "open"), controls, failure="Cannot simulate",
