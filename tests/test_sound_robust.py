@@ -146,6 +146,52 @@ def test_intervals_that_do_not_shrink_like_a_bounce():
     assert A.restitution(slow).estimate < 0.99 <= A.restitution(slow).drag_corrected
 
 
+def _speech(rng, n):
+    """Synthesized speech: voiced syllables of 0.1-0.3 s (harmonics of 100-220 Hz) and plosive bursts."""
+    t, x, s = np.arange(n) / SR, 0.002 * rng.standard_normal(n), 0.2
+    while s < t[-1] - 0.4:
+        d, f0 = rng.uniform(0.1, 0.3), rng.uniform(100, 220)
+        m = (t >= s) & (t < s + d)
+        x[m] += 0.1 * np.sin(np.pi * (t[m] - s) / d) ** 2 * sum(np.sin(2 * np.pi * k * f0 * t[m]) / k for k in range(1, 12))
+        if rng.random() < 0.4:
+            i = int((s + d) * SR)
+            x[i:i + 1440] += 0.05 * rng.standard_normal(1440) * np.hanning(1440)
+        s += d + rng.uniform(0.05, 0.2)
+    return x
+
+
+def _music(rng, n):
+    """Synthesized music: a note every 0.3 s (a random semitone from 220 Hz, 5 harmonics, 10 ms attack)."""
+    t, x = np.arange(n) / SR, 0.002 * rng.standard_normal(n)
+    for s in np.arange(0.2, t[-1] - 0.3, 0.3):
+        f, tau = 220 * 2 ** (rng.integers(0, 24) / 12), np.maximum(t - s, 0.0)
+        x += (t >= s) * 0.1 * np.minimum(tau / 0.01, 1) * np.exp(-tau / 0.3) * sum(
+            np.sin(2 * np.pi * k * f * tau) / k**1.5 for k in range(1, 6))
+    return x
+
+
+@pytest.mark.parametrize("how", ["PCM_16", "mp3"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_noise_speech_and_music_give_no_e(tmp_path, how, seed):
+    """No bounce is made up: noise alone holds no impact, and speech or music (bursts and note attacks
+    the detector may time) never gives an e, through a lossy codec too."""
+    from lifter_lib.sound.calibration import encode
+
+    rng = np.random.default_rng(seed)
+    for kind, x in [("noise", 0.002 * rng.standard_normal(4 * SR)), ("speech", _speech(rng, 4 * SR)),
+                    ("music", _music(rng, 4 * SR))]:
+        data, suffix = encode(x, SR, how)
+        path = tmp_path / f"{kind}.{suffix}"
+        path.write_bytes(data)
+        try:
+            a = A.analyze(path)
+        except LifterError as err:  # noise alone: "holds no impacts"
+            assert kind == "noise" and "no impacts" in str(err), (kind, err)
+            continue
+        assert kind != "noise" or len(a.impacts) == 0, (kind, a.impacts.times)
+        assert not a.ok and a.restitution is None, (kind, how, seed, a.status)
+
+
 # ----- 4. recordings of 50 ms to 0.5 s: a clear result or one line --------------------------------
 @pytest.mark.parametrize("sr", [8_000, 44_100, 48_000])
 def test_short_recordings(tmp_path, capsys, sr):
