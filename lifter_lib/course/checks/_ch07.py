@@ -57,7 +57,8 @@ def _sorted_angles(out):
 
 # Exercise 7.1: fn(omega, e, linkage) -> the crank angles [rad] of the period-1 hits, in any order
 ex7_period1_hits = compared(
-    "7.1", "period1_hits", [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS], _hits, slips=_SLIPS, rel=0.0, abs_=1e-6, what="the hit angles [rad] (one per period-1 hit, on the rising branch)", convert=_sorted_angles,
+    "7.1", "period1_hits", [{"omega": w, "e": e, "lk": lk} for w, e, lk in _UNSEEN_ORBITS], _hits, slips=_SLIPS,
+    rel=0.0, abs_=1e-6, what="the hit angles [rad] (one per period-1 hit, on the rising branch)", convert=_sorted_angles,
     right="the period-1 hits match the library in {n} cases you had not seen (other speeds, restitutions and "
           "linkages, one with no orbit).")
 

@@ -156,7 +156,8 @@ def ex8_lowest_voltage(answer_volts) -> CheckResult:
     which Section 5's run keeps the ball for its 16 s."""
     want = _lowest_voltage()
     return number("u_lowest", answer_volts, want, rel=0.0, abs_=1e-9, what="the lowest voltage limit [V]",
-                  hint="(It is exact, a multiple of 10 V.) Lower motor.u_max from 150 V in steps of 10 V (dataclasses.replace) and keep the last value "
-                       "at which simulate(...).status is still 'lifting'.",
+                  hint="(It is exact, a multiple of 10 V.) Lower motor.u_max from 150 V in steps of 10 V "
+                       "(dataclasses.replace) and keep the last value at which simulate(...).status is still "
+                       "'lifting'.",
                   slips=[(want - 10.0, "that is the first limit at which the ball is lost; keep the last one that "
                                        "still lifts")])
