@@ -10,8 +10,15 @@ from .bounce_map import (
            orbit_guess,
 )
 from .fits import map_vs_simulator
-from .open_loop import crank_window, holmes_window, impact_jacobian, open_loop_apexes, orbit_release
+from .open_loop import (
+           crank_window,
+           detect_period,
+           holmes_window,
+           impact_jacobian,
+           open_loop_apexes,
+           orbit_release,
+)
 
 __all__ = ["LoopSetup", "analyse_loop", "loop_gains", "loop_polynomials", "ideal_crank", "orbit_guess",
-           "crank_window", "holmes_window", "impact_jacobian", "open_loop_apexes", "orbit_release",
+           "crank_window", "detect_period", "holmes_window", "impact_jacobian", "open_loop_apexes", "orbit_release",
            "map_vs_simulator"]

@@ -304,7 +304,20 @@ def _next_open_loop_hit(gap, idx, tb, h, v, S, grid=16):
 
 
 def detect_period(apex: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
-    """Smallest p in (1, 2, 4, 8) with apex[i + p] = apex[i] (to ``rtol``) along each row; 0 = none, -1 = lost."""
+    """The period of each row of apex heights: the smallest p of 1, 2, 4, 8 with apex[i + p] = apex[i].
+
+    Parameters
+    ----------
+    apex : array_like
+        Apex heights [m], one run a row (a 1-D array is one run).
+    rtol : float
+        Tolerance, relative to the row's largest height.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        One period a row: 0 when none up to 8 fits, -1 when the row holds a non-finite height (ball lost).
+    """
     a = np.atleast_2d(np.asarray(apex, dtype=float))
     out = np.zeros(a.shape[0], dtype=int)
     lost = np.any(~np.isfinite(a), axis=1)
