@@ -17,6 +17,7 @@ import numpy as np
 
 from ..ball.flight import Ball
 from ..errors import LifterError, require
+from ..output import _json_safe
 from . import loading
 from .detection import (
     DetectorSettings,
@@ -96,11 +97,11 @@ class Analysis:
         """A JSON-ready summary (non-finite numbers become None)."""
         imp, info = self.impacts, self.info
         d = {"file": info.name, "kind": info.kind, "sample_rate": info.sample_rate, "channel": info.channel,
-             "n_channels": info.n_channels, "duration_s": _num(info.duration_s), "codec": info.codec,
+             "n_channels": info.n_channels, "duration_s": info.duration_s, "codec": info.codec,
              "status": self.status,
-             "impacts": [{"time": float(t), "amplitude": _num(a), "confidence": _num(c), "snr_db": _num(s)}
+             "impacts": [{"time": t, "amplitude": a, "confidence": c, "snr_db": s}
                          for t, a, c, s in zip(imp.times, imp.amplitudes, imp.confidence, imp.snr_db, strict=True)],
-             "faint_bursts_not_used": [float(t) for t in imp.weak_times]}
+             "faint_bursts_not_used": imp.weak_times.tolist()}
         r = self.restitution
         d["restitution"], d["heights_m"] = None, []
         if r is not None:
@@ -112,12 +113,7 @@ class Analysis:
             d.update(heights_m=r.heights_m.tolist(), heights_drag_m=r.drag_heights_m.tolist(),
                      drop_height_m=r.drop_height_m, drop_height_drag_m=r.drag_drop_height_m)
         d.update({k: v for k, v in (("message", self.message), ("notes", list(self.notes))) if v})
-        return d
-
-
-def _num(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
+        return _json_safe(d)
 
 
 # ----- matching against ground truth --------------------------------------------------------------
