@@ -57,43 +57,6 @@ def _cmd_student_version(args) -> int:
     return 0
 
 
-def _format_analysis(a) -> str:
-    """The table of impacts and the restitution estimate that ``analyze`` prints."""
-    imp, r, info = a.impacts, a.restitution, a.info
-    if info.kind == "audio":
-        head = (f"{info.name}: {info.sample_rate} Hz, channel {info.channel} of {info.n_channels}, "
-                f"{info.duration_s:.3f} s, {len(imp)} impacts")
-    else:
-        head = f"{info.name}: {len(imp)} event times"
-    lines = [head, "", "  #    time [s]   interval [s]   ratio   amplitude   confidence",
-             "  --   --------   ------------   -----   ---------   ----------"]
-    T = imp.intervals
-    for i, (t, amp, c) in enumerate(zip(imp.times, imp.amplitudes, imp.confidence, strict=True)):
-        iv = f"{T[i - 1]:12.5f}" if i > 0 else " " * 12
-        ra = f"{T[i - 1] / T[i - 2]:5.3f}" if i > 1 else " " * 5
-        am = f"{amp:9.4f}" if amp == amp else f"{'-':>9}"
-        co = f"{c:10.2f}" if c == c else f"{'-':>10}"
-        lines.append(f"  {i:<3d}{t:10.5f}   {iv}   {ra}   {am}   {co}")
-    lines.append("")
-    lines += [f"note: {n}" for n in a.notes]
-    if r is None:
-        lines.append(f"restitution: not estimated ({a.message})")
-        return "\n".join(lines)
-    if r.n_used < len(imp):
-        lines.append(f"impacts {r.first} to {r.first + r.n_used - 1} are used: the longest run whose intervals "
-                     "shrink like a bounce (each interval at least 1.2 hold-offs, each ratio in 0.2 .. 1.02 and "
-                     "within 10 % of the ratios before it)")
-    lines += [
-        f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
-        f"regression of log T on k over {r.n_used} impacts)",
-        f"with air drag (C_d = {r.ball.cd:g}): e = {r.drag_corrected:.4f} "
-        f"(95 % {r.drag_ci95[0]:.4f} .. {r.drag_ci95[1]:.4f}); ignoring drag shifts e by {r.drag_bias:+.4f}",
-        "apex heights g T^2/8 [m]: " + ", ".join(f"{h:.4f}" for h in r.heights_m),
-        f"drop height: {r.drop_height_m:.4f} m (no drag), {r.drag_drop_height_m:.4f} m (with drag)",
-    ]
-    return "\n".join(lines)
-
-
 def _parse_channel(text):
     """``--channel``: a channel number, or None for 'auto'."""
     if text is None or text.strip().lower() == "auto":
@@ -122,6 +85,7 @@ def _save_plot(plot, draw, dpi: int) -> None:
 def _cmd_analyze(args) -> int:
     """The ``analyze`` subcommand (Chapter 4); exit code 1 when no e was estimated."""
     from .sound import analyze
+    from .sound.analysis import _text
 
     channel = _parse_channel(args.channel)
     plot = figure_target(args.plot, args.force) if args.plot is not None else None
@@ -140,7 +104,7 @@ def _cmd_analyze(args) -> int:
     if args.json:
         print(json.dumps(a.as_dict(), indent=1, allow_nan=False))
     else:
-        print(_format_analysis(a))
+        print(_text(a, table=True))
         if plot is not None:
             print(f"plot written to {plot.written()}")
     return 0 if a.ok else 1

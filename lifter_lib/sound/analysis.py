@@ -116,6 +116,46 @@ class Analysis:
         return _json_safe(d)
 
 
+def _text(a: Analysis, table: bool = False) -> str:
+    """What the widgets (the impact times on the first line) and ``analyze`` (a table of impacts) print."""
+    imp, r, info = a.impacts, a.restitution, a.info
+    more = " ..." if len(imp) > 12 else ""
+    shown = "" if table else " at " + ", ".join(f"{t:.4f}" for t in imp.times[:12]) + more + " s"
+    if info.kind == "audio":
+        head = (f"{info.name}: {info.sample_rate} Hz, channel {info.channel} of {info.n_channels}, "
+                f"{info.duration_s:.3f} s, {len(imp)} impacts{shown}")
+    else:
+        head = f"{info.name}: {len(imp)} event times{shown}"
+    lines = [head]
+    if table:
+        lines += ["", "  #    time [s]   interval [s]   ratio   amplitude   confidence",
+                  "  --   --------   ------------   -----   ---------   ----------"]
+        T = imp.intervals
+        for i, (t, amp, c) in enumerate(zip(imp.times, imp.amplitudes, imp.confidence, strict=True)):
+            iv = f"{T[i - 1]:12.5f}" if i > 0 else " " * 12
+            ra = f"{T[i - 1] / T[i - 2]:5.3f}" if i > 1 else " " * 5
+            am = f"{amp:9.4f}" if amp == amp else f"{'-':>9}"
+            co = f"{c:10.2f}" if c == c else f"{'-':>10}"
+            lines.append(f"  {i:<3d}{t:10.5f}   {iv}   {ra}   {am}   {co}")
+        lines.append("")
+    lines += [f"note: {n}" for n in a.notes]
+    if r is None:
+        return "\n".join([*lines, f"restitution: not estimated ({a.message})"])
+    if r.n_used < len(imp):
+        lines.append(f"impacts {r.first} to {r.first + r.n_used - 1} are used: the longest run whose intervals "
+                     "shrink like a bounce (each interval at least 1.2 hold-offs, each ratio in 0.2 .. 1.02 and "
+                     "within 10 % of the ratios before it)")
+    lines += [
+        f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
+        f"regression of log T on k over {r.n_used} impacts)",
+        f"with air drag (C_d = {r.ball.cd:g}): e = {r.drag_corrected:.4f} "
+        f"(95 % {r.drag_ci95[0]:.4f} .. {r.drag_ci95[1]:.4f}); ignoring drag shifts e by {r.drag_bias:+.4f}",
+        "apex heights g T^2/8 [m]: " + ", ".join(f"{h:.4f}" for h in r.heights_m),
+        f"drop height: {r.drop_height_m:.4f} m (no drag), {r.drag_drop_height_m:.4f} m (with drag)",
+    ]
+    return "\n".join(lines)
+
+
 # ----- matching against ground truth --------------------------------------------------------------
 @dataclass(frozen=True)
 class Match:

@@ -15,7 +15,7 @@ import numpy as np
 from .. import sound as A
 from ..errors import LifterError, require
 from ..plots.live import new_figure
-from ..sound.analysis import Analysis
+from ..sound.analysis import Analysis, _text
 from ..sound.detection import Impacts, envelope, envelope_from_energy
 from ..sound.loading import Recording
 from . import LiveApp, returned, show, slider
@@ -34,26 +34,10 @@ def summary(a: Analysis) -> str:
     Returns
     -------
     str
-        The source, its impacts, e with its 95 % interval and the apex heights, one per line.
+        The source, its impact times, e with its 95 % interval, the apex and drop heights, one per line.
     """
     require(isinstance(a, Analysis), f"a must be an Analysis (from analyze), got {type(a).__name__}")
-    info, imp, r = a.info, a.impacts, a.restitution
-    shown = ", ".join(f"{t:.4f}" for t in imp.times[:12]) + (" ..." if len(imp) > 12 else "")
-    if info.kind == "audio":
-        head = (f"{info.name}: {info.sample_rate} Hz, channel {info.channel} of {info.n_channels}, "
-                f"{info.duration_s:.2f} s, {len(imp)} impacts at {shown} s")
-    else:
-        head = f"{info.name}: {len(imp)} event times at {shown} s"
-    lines = [head] + [f"note: {n}" for n in a.notes]
-    if r is None:
-        lines.append(f"e not estimated: {a.message}")
-    else:
-        lines.append(f"e = {r.estimate:.4f} (95 % {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}) from {r.n_used} impacts; "
-                     f"with drag {r.drag_corrected:.4f}")
-        lines.append("apex heights [cm]: " + ", ".join(f"{h * 100:.2f}" for h in r.heights_m[:12])
-                     + (" ..." if r.heights_m.size > 12 else "")
-                     + f"; drop height {r.drop_height_m * 100:.1f} cm ({r.drag_drop_height_m * 100:.1f} with drag)")
-    return "\n".join(lines)
+    return _text(a)
 
 
 def one_line_error(exc: BaseException) -> str:
