@@ -47,6 +47,9 @@ from .restitution import (
     BALL_IN_AIR,
     DEFAULT_HOLD_OFF_S,
     MIN_RUN,
+    RUN_HOLD_OFFS,
+    RUN_RATIOS,
+    RUN_SPREAD,
     Restitution,
     bounce_problem,
     find_bounce_run,
@@ -143,8 +146,8 @@ def _text(a: Analysis, table: bool = False) -> str:
         return "\n".join([*lines, f"restitution: not estimated ({a.message})"])
     if r.n_used < len(imp):
         lines.append(f"impacts {r.first} to {r.first + r.n_used - 1} are used: the longest run whose intervals "
-                     "shrink like a bounce (each interval at least 1.2 hold-offs, each ratio in 0.2 .. 1.02 and "
-                     "within 10 % of the ratios before it)")
+                     f"shrink like a bounce (each interval at least {RUN_HOLD_OFFS:g} hold-offs, each ratio in "
+                     f"{RUN_RATIOS[0]:g} .. {RUN_RATIOS[1]:g} and within {100 * RUN_SPREAD:g} % of the ratios before it)")
     lines += [
         f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
         f"regression of log T on k over {r.n_used} impacts)",
@@ -414,7 +417,7 @@ def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, ball: Ba
     if len(imp) == 0:
         hint = _other_channel_hint(info, 0, others)
         raise LifterError(f"{info.name} holds no impacts (no sudden burst above the noise floor){hint}")
-    status, message, res = _restitution_or_reason(imp.times, ball, 1.2 * settings.hold_off_s)
+    status, message, res = _restitution_or_reason(imp.times, ball, RUN_HOLD_OFFS * settings.hold_off_s)
     if status == "few-impacts":
         message = _few_timed(len(imp), imp.weak_times.size, settings.min_confidence)
     if status != "ok":
@@ -454,7 +457,7 @@ def _other_channel_hint(info: SourceInfo, n_here: int, others: dict) -> str:
 
 
 def _analyze_times(times, name: str = "event times", ball: Ball = BALL_IN_AIR, kind: str = "events",
-                   min_interval: float = 1.2 * DEFAULT_HOLD_OFF_S) -> Analysis:
+                   min_interval: float = RUN_HOLD_OFFS * DEFAULT_HOLD_OFF_S) -> Analysis:
     """e with its interval from impact times alone (a phyphox event list): no amplitudes,
     confidences or SNRs; the same shortest interval as for a recording, so both give one run."""
     t = np.asarray(times, dtype=float)

@@ -20,8 +20,11 @@ from ..errors import require
 
 #: The drop-test ball: a ping-pong ball with quadratic air drag (lifter_lib.ball.Ball defaults).
 BALL_IN_AIR = Ball(drag=True)
-#: The detector's default hold-off [s]; a run ends at an interval under 1.2 of it.
+#: The detector's default hold-off [s]; a run ends at an interval under RUN_HOLD_OFFS of it.
 DEFAULT_HOLD_OFF_S = 0.025
+RUN_HOLD_OFFS = 1.2
+#: A bouncing run's interval ratios lie in RUN_RATIOS, each within RUN_SPREAD of the median before it.
+RUN_RATIOS, RUN_SPREAD = (0.2, 1.02), 0.1
 #: A sequence whose interval ratio is at least this is not a bouncing ball (it would never stop).
 MAX_BOUNCE_RATIO = 0.99
 #: Fewest impacts in a row that make a bouncing ball: 4 intervals whose 3 ratios agree (random
@@ -79,8 +82,7 @@ def fit_log_intervals(intervals) -> tuple[float, tuple[float, float]]:
     return float(np.exp(b)), (float(np.exp(b - tq * se)), float(np.exp(b + tq * se)))
 
 
-def _bouncing_run(t: np.ndarray, min_ratio: float = 0.2, max_ratio: float = 1.02, rel_tol: float = 0.1,
-                  min_interval: float = 0.0) -> int:
+def _bouncing_run(t: np.ndarray, min_interval: float = 0.0) -> int:
     """How many of the leading impacts ``t`` form one decaying bounce sequence."""
     T = np.diff(t)
     short = np.flatnonzero(T < min_interval)
@@ -90,10 +92,10 @@ def _bouncing_run(t: np.ndarray, min_ratio: float = 0.2, max_ratio: float = 1.02
         return int(t.size)
     r = (T[1:] / T[:-1]).tolist()  # Python floats: the median of a few numbers is 20x faster
     for k, rk in enumerate(r):
-        off = rk < min_ratio or rk > max_ratio
+        off = not RUN_RATIOS[0] <= rk <= RUN_RATIOS[1]
         if k >= 1:
             ref = statistics.median(r[:k])
-            off = off or abs(rk - ref) > rel_tol * ref
+            off = off or abs(rk - ref) > RUN_SPREAD * ref
         if off:
             return k + 2
     return int(t.size)
@@ -120,7 +122,7 @@ def _flights(ball: Ball, T: np.ndarray):
 
 
 def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True,
-                min_interval: float = 1.2 * DEFAULT_HOLD_OFF_S) -> Restitution:
+                min_interval: float = RUN_HOLD_OFFS * DEFAULT_HOLD_OFF_S) -> Restitution:
     """e, heights and drop height from impact times (a drop test on a plate at rest, Section 2.1).
 
     e from the regression of log T(k) on k (:func:`fit_log_intervals`); the heights from the
@@ -138,7 +140,7 @@ def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True
         Use only the longest run that decays like a bounce (:func:`find_bounce_run`);
         ``n_used`` and ``first`` say which.
     min_interval : float
-        Shortest interval a run may hold [s] (1.2 times the detector's hold-off).
+        Shortest interval a run may hold [s] (RUN_HOLD_OFFS times the detector's hold-off).
 
     Returns
     -------
