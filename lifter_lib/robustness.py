@@ -10,7 +10,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .ball.flight import Ball
-from .errors import LifterError, require, require_finite, require_positive
+from .errors import LifterError, require, require_positive
 from .sim.batch import PER_RUN, PER_RUN_C1, PER_RUN_MOTOR, simulate_batch, vary
 from .sim.presets import preset
 from .sim.simulator import LiftingSetup, simulate
@@ -232,9 +232,9 @@ def scale_integral_gains(setup: LiftingSetup, factor: float) -> LiftingSetup:
     return replace(setup, c1=replace(setup.c1, Ki=factor * setup.c1.Ki, Kiy=factor * setup.c1.Kiy))
 
 
-def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01,
-                        max_factor: float = 15.0) -> GainScaleScan:
-    """The smallest common factor on Ki and Kiy with which each phase of the run ends at Hr (Fig. 11).
+def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01) -> GainScaleScan:
+    """The smallest common factor on Ki and Kiy, of 1, 1.05, ..., 15, with which each phase of the run
+    ends at Hr (Fig. 11).
 
     Parameters
     ----------
@@ -242,8 +242,6 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01,
         The run to scale (default: Section 5's, ``preset("fig11")``).
     tol : float, optional
         Allowed |Hr - mean apex| as a fraction of Hr.
-    max_factor : float, optional
-        The grid of factors: 1, 1.05, ... up to max_factor (at most 51).
 
     Returns
     -------
@@ -251,9 +249,8 @@ def integral_gain_scale(base: LiftingSetup | None = None, *, tol: float = 0.01,
     """
     s = preset("fig11") if base is None else base
     require(s.c1.Ki != 0.0 or s.c1.Kiy != 0.0, "both integral gains are zero: no factor can change them")
-    tol, max_factor = require_positive("tol", tol), require_finite("max_factor", max_factor)
-    require(1.0 <= max_factor <= 51.0, f"max_factor must be in [1, 51], got {max_factor:g}")
-    factors = np.round(np.arange(1.0, max_factor + 0.025, 0.05), 10)
+    tol = require_positive("tol", tol)
+    factors = np.round(np.arange(1.0, 15.0 + 0.025, 0.05), 10)
     B = simulate_batch(vary(s, Ki=factors * s.c1.Ki, Kiy=factors * s.c1.Kiy))
     phases = _phase_windows(s)
     errors = np.column_stack([h - B.steady_apex(t_from, t1) for _, h, t_from, t1 in phases])

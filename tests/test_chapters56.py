@@ -376,8 +376,6 @@ def test_integral_gain_scale_refuses_bad_input():
         robustness.integral_gain_scale(tol=0.0)
     with pytest.raises(LifterError, match="both integral gains are zero"):
         robustness.integral_gain_scale(preset("fig9"))
-    with pytest.raises(LifterError, match="max_factor"):
-        robustness.integral_gain_scale(max_factor=0.5)
     with pytest.raises(LifterError, match="factor"):
         robustness.scale_integral_gains(preset("fig11"), -1.0)
 
