@@ -106,7 +106,7 @@ FORMULAS = {"flight", "flight_time", "launch_speed", "desired_interval", "impact
             "loop_gains", "loop_polynomials"}
 ANALYSES = {*plots.__all__, *report.__all__, *(set(robustness.__all__) - {"DESIGNED_GAINS"}),
             "open_loop", "phase_peak_errors", "calibrate", "compare_drift", "match_impacts", "restitution",
-            "analyse_loop", "open_loop_apexes", "map_vs_simulator"}
+            "analyse_loop", "open_loop_apexes", "map_vs_simulator", "detect_period"}
 RECORDS = {"Controller1State", "Measurement", "Targets", "MotorRun", "SimResult"}
 ERRORS = {"LifterError", "NotSolvedYet"}
 CONSTANTS = {n for n, o in PUBLIC.items() if not callable(o)}

@@ -317,6 +317,11 @@ def detect_period(apex: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
     -------
     numpy.ndarray of int
         One period a row: 0 when none up to 8 fits, -1 when the row holds a non-finite height (ball lost).
+
+    Examples
+    --------
+    >>> detect_period([0.2, 0.3] * 6).tolist()
+    [2]
     """
     a = np.atleast_2d(np.asarray(apex, dtype=float))
     out = np.zeros(a.shape[0], dtype=int)
