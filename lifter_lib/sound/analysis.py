@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..ball.flight import Ball
 from ..errors import LifterError, require
 from ..output import _json_safe
 from . import loading
@@ -44,7 +43,6 @@ from .loading import (
 )
 from .phyphox import looks_like_phyphox, read_phyphox
 from .restitution import (
-    BALL_IN_AIR,
     DEFAULT_HOLD_OFF_S,
     MIN_RUN,
     RUN_HOLD_OFFS,
@@ -297,7 +295,7 @@ def _channel_rank(imp: Impacts, env: Envelope) -> tuple:
 
 # ----- the pipeline --------------------------------------------------------------------------------
 def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings = _DEFAULT,
-            ball: Ball = BALL_IN_AIR, name: str | None = None) -> Analysis:
+            name: str | None = None) -> Analysis:
     """Load, detect and estimate: the measurement of Section 2.1 (Fig. 2), as the CLI does it.
 
     Parameters
@@ -311,15 +309,13 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
         The channel to analyse; None or "auto": the one whose impacts decay like a bounce.
     settings : DetectorSettings
         The detector's settings; 1.2 ``hold_off_s`` is also the shortest interval of a run.
-    ball : Ball
-        For the drag correction.
     name : str, optional
         The name used in messages (for bytes, it tells a phyphox export by its suffix).
 
     Returns
     -------
     Analysis
-        ``status`` ``"ok"`` (e estimated), ``"few-impacts"`` or ``"not-bouncing"`` (with a
+        e without and with the drag of a ping-pong ball; ``status`` ``"ok"`` (e estimated), ``"few-impacts"`` or ``"not-bouncing"`` (with a
         ``message`` saying why).
 
     Raises
@@ -337,18 +333,17 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
     ('ok', 8, 0.65)
     """
     settings = as_settings(settings)
-    require(isinstance(ball, Ball), f"ball must be a lifter_lib.ball.Ball, got {type(ball).__name__}")
     require(name is None or isinstance(name, str), f"name must be text or None, got {type(name).__name__}")
     if isinstance(source, Recording):
-        return _analyze_recording(source, settings, ball)
+        return _analyze_recording(source, settings)
     if not isinstance(source, np.ndarray) and (looks_like_phyphox(source, name) or (
             isinstance(source, (bytes, bytearray, memoryview)) and bytes(source[:4]) == b"PK\x03\x04")):
         ev = read_phyphox(source, name)
-        return _analyze_times(ev.times, name=f"{ev.name} ({ev.table})", ball=ball, kind="events")
-    return _analyze_audio(open_audio(source, sample_rate, name), channel, settings, ball)
+        return _analyze_times(ev.times, name=f"{ev.name} ({ev.table})")
+    return _analyze_audio(open_audio(source, sample_rate, name), channel, settings)
 
 
-def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings, ball: Ball) -> Analysis:
+def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings) -> Analysis:
     """Scan every channel of ``src``, pick one (the one asked for, or the best bounce run), decide."""
     idx = resolve_channel(channel, None, src.n_channels, src.name)
     scan = _scan(src, settings)
@@ -364,7 +359,7 @@ def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings, ball: 
     info = SourceInfo(src.name, "audio", src.sample_rate, idx, src.n_channels, scan.n / src.sample_rate,
                       src.codec, src.lossy)
     others = {c: len(scan.impacts[c]) for c in range(src.n_channels) if c != idx}
-    return _decide(info, scan.impacts[idx], settings, ball, rec, scan.envelopes[idx], others)
+    return _decide(info, scan.impacts[idx], settings, rec, scan.envelopes[idx], others)
 
 
 def _scan_recording(rec: Recording, settings: DetectorSettings) -> _Scan:
@@ -397,15 +392,15 @@ def detect_impacts(rec: Recording, settings: DetectorSettings = _DEFAULT) -> Imp
     return _scan_recording(_as_recording(rec), as_settings(settings)).impacts[0]
 
 
-def _analyze_recording(rec: Recording, settings: DetectorSettings, ball: Ball) -> Analysis:
+def _analyze_recording(rec: Recording, settings: DetectorSettings) -> Analysis:
     scan = _scan_recording(rec, settings)
     require(not scan.silent[0], constant_message(rec.name, rec.channel, float(scan.hi[0])))
     info = SourceInfo(rec.name, "audio", rec.sample_rate, rec.channel, rec.n_channels, rec.duration,
                       rec.codec, rec.lossy)
-    return _decide(info, scan.impacts[0], settings, ball, rec, scan.envelopes[0], {})
+    return _decide(info, scan.impacts[0], settings, rec, scan.envelopes[0], {})
 
 
-def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, ball: Ball, rec, env, others) -> Analysis:
+def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, rec, env, others) -> Analysis:
     """Restitution, or why there is none, with notes and the other-channel hint."""
     notes = []
     if info.lossy:
@@ -417,7 +412,7 @@ def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, ball: Ba
     if len(imp) == 0:
         hint = _other_channel_hint(info, 0, others)
         raise LifterError(f"{info.name} holds no impacts (no sudden burst above the noise floor){hint}")
-    status, message, res = _restitution_or_reason(imp.times, ball, RUN_HOLD_OFFS * settings.hold_off_s)
+    status, message, res = _restitution_or_reason(imp.times, RUN_HOLD_OFFS * settings.hold_off_s)
     if status == "few-impacts":
         message = _few_timed(len(imp), imp.weak_times.size, settings.min_confidence)
     if status != "ok":
@@ -425,7 +420,7 @@ def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, ball: Ba
     return Analysis(info, imp, res, message, status, rec, env, tuple(notes))
 
 
-def _restitution_or_reason(times, ball: Ball, min_interval: float):
+def _restitution_or_reason(times, min_interval: float):
     n = len(times)
     if n < MIN_RUN:
         return "few-impacts", f"only {n} impact(s): e needs at least {MIN_RUN} in a row", None
@@ -433,9 +428,10 @@ def _restitution_or_reason(times, ball: Ball, min_interval: float):
     if z - a < MIN_RUN:
         return ("not-bouncing",
                 f"not a bouncing ball: no {MIN_RUN} impacts in a row have intervals that shrink like a bouncing "
-                f"ball's (longest run {z - a}; each interval ratio must stay between 0.2 and 1.02 and "
-                "within 10 % of the ratios before it) - is the plate moving?", None)
-    res = restitution(times, ball, min_interval=min_interval)
+                f"ball's (longest run {z - a}; each interval ratio must stay between {RUN_RATIOS[0]:g} and "
+                f"{RUN_RATIOS[1]:g} and within {100 * RUN_SPREAD:g} % of the ratios before it) - is the plate "
+                "moving?", None)
+    res = restitution(times, min_interval=min_interval)
     problem = bounce_problem(res)
     return ("not-bouncing", problem, None) if problem else ("ok", "", res)
 
@@ -456,15 +452,14 @@ def _other_channel_hint(info: SourceInfo, n_here: int, others: dict) -> str:
             f"(--channel {c}, or channel={c})")
 
 
-def _analyze_times(times, name: str = "event times", ball: Ball = BALL_IN_AIR, kind: str = "events",
-                   min_interval: float = RUN_HOLD_OFFS * DEFAULT_HOLD_OFF_S) -> Analysis:
+def _analyze_times(times, name: str = "event times") -> Analysis:
     """e with its interval from impact times alone (a phyphox event list): no amplitudes,
     confidences or SNRs; the same shortest interval as for a recording, so both give one run."""
     t = np.asarray(times, dtype=float)
     require(t.size >= 1, f"{name} holds no event times")
     nan = np.full(t.size, np.nan)
     imp = Impacts(t, nan, nan, nan, 0, "event times")
-    info = SourceInfo(name, kind, None, None, 1, float(t[-1] - t[0]), "none", False)
-    status, message, res = _restitution_or_reason(t, ball, min_interval)
+    info = SourceInfo(name, "events", None, None, 1, float(t[-1] - t[0]), "none", False)
+    status, message, res = _restitution_or_reason(t, RUN_HOLD_OFFS * DEFAULT_HOLD_OFF_S)
     return Analysis(info, imp, res, message, status)
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..ball.flight import Ball, G
+from ..ball.flight import Ball
 from ..errors import require
 
 #: The drop-test ball: a ping-pong ball with quadratic air drag (lifter_lib.ball.Ball defaults).
@@ -121,7 +121,7 @@ def _flights(ball: Ball, T: np.ndarray):
     return v_up, v_down, np.asarray(ball.rise(v_up)[1], dtype=float)
 
 
-def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True,
+def restitution(times, ball: Ball = BALL_IN_AIR, trim: bool = True,
                 min_interval: float = RUN_HOLD_OFFS * DEFAULT_HOLD_OFF_S) -> Restitution:
     """e, heights and drop height from impact times (a drop test on a plate at rest, Section 2.1).
 
@@ -134,8 +134,6 @@ def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True
         Impact times [s], increasing.
     ball : Ball
         The ball for the drag correction.
-    g : float, optional
-        Gravity for the heights without drag [m/s^2].
     trim : bool
         Use only the longest run that decays like a bounce (:func:`find_bounce_run`);
         ``n_used`` and ``first`` say which.
@@ -168,7 +166,7 @@ def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True
     require(t.size >= 4, f"estimating e needs at least 4 impacts (3 intervals) in one decaying run, got {t.size}")
     T = np.diff(t)
     est, ci = fit_log_intervals(T)
-    no_drag = replace(ball, drag=False, g=g)
+    no_drag = replace(ball, drag=False)
     v0, _, heights = _flights(no_drag, T)
     v_up, v_down, drag_h = _flights(ball, T)
     le = np.log(v_up[1:] / v_down[:-1])
@@ -270,15 +268,13 @@ class DriftComparison:
     speed: SpeedDependence
 
 
-def compare_drift(times, ball: Ball = BALL_IN_AIR) -> DriftComparison:
+def compare_drift(times) -> DriftComparison:
     """Why does the interval ratio rise along a real sequence? Three models, by numbers.
 
     Parameters
     ----------
     times : array_like
-        Impact times [s]; the run of :func:`restitution` is used.
-    ball : Ball
-        A ball with drag; the first model uses the same ball without.
+        Impact times [s]; the run of :func:`restitution` is used, with :data:`BALL_IN_AIR`.
 
     Returns
     -------
@@ -288,10 +284,10 @@ def compare_drift(times, ball: Ball = BALL_IN_AIR) -> DriftComparison:
     Raises
     ------
     LifterError
-        When ``ball`` has no drag, :func:`restitution` refuses the times, or the run holds fewer
+        When :func:`restitution` refuses the times, or the run holds fewer
         than 5 impacts (the drift's 95 % interval needs 3 ratios).
     """
-    require(ball.drag, "compare_drift needs a ball with drag (Ball(drag=True))")
+    ball = BALL_IN_AIR
     res = restitution(times, ball)
     _require_bounces(res, "the drift of the interval ratio")
     obs = res.ratios
