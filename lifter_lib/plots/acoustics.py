@@ -133,7 +133,7 @@ def plot_zoom(rec, onset, impacts=None, truth=None, before=0.002, after=0.006, a
     return ax
 
 
-def plot_intervals(res, ax=None, label="intervals"):
+def plot_intervals(res, ax=None):
     """log T(k) against k with the fitted line; its slope is log e (Eq. 12 over a bouncing run).
 
     Parameters
@@ -141,8 +141,6 @@ def plot_intervals(res, ax=None, label="intervals"):
     res : lifter_lib.sound.restitution.Restitution
         The estimate of e.
     ax : matplotlib.axes.Axes, optional
-    label : str
-        The legend entry of the intervals.
 
     Returns
     -------
@@ -150,7 +148,7 @@ def plot_intervals(res, ax=None, label="intervals"):
     """
     ax = _ax(ax, (5, 3.2))
     k = np.arange(res.intervals.size)
-    ax.semilogy(k, res.intervals, "o", label=label)
+    ax.semilogy(k, res.intervals, "o", label="intervals")
     fit_T0 = np.exp(np.mean(np.log(res.intervals) - k * np.log(res.estimate)))
     ax.semilogy(k, fit_T0 * res.estimate**k, "-", lw=1,
                 label=f"fit: e = {res.estimate:.4f} [{res.ci95[0]:.4f}, {res.ci95[1]:.4f}]")

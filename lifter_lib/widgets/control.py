@@ -64,13 +64,11 @@ def _hold():
     return W.Dropdown(options=HOLDS, value="mid", description="hold of the plan", style=STYLE)
 
 
-def rhc_app(scenario=None, *, loop=None, open_loop=None) -> LiveApp:
-    """Sliders for alpha, N, ts, T and the terminal state: classical against RH control (Chapter 3).
+def rhc_app(*, loop=None, open_loop=None) -> LiveApp:
+    """Sliders from Fig. 6's alpha, N, ts, T and terminal state: classical against RH control (Chapter 3).
 
     Parameters
     ----------
-    scenario : lifter_lib.control.rhc.Scenario, optional
-        Start values and the initial state (default Fig. 6).
     loop, open_loop : callable, optional
         The controllers run (signatures in the module docstring); default the library's.
 
@@ -78,8 +76,7 @@ def rhc_app(scenario=None, *, loop=None, open_loop=None) -> LiveApp:
     -------
     LiveApp
     """
-    sc = rhc.FIG6 if scenario is None else scenario
-    require(isinstance(sc, rhc.Scenario), f"scenario must be a Scenario (lifter_lib.control.rhc), got {type(sc).__name__}")
+    sc = rhc.FIG6
     user = {"loop": loop, "open_loop": open_loop}
     loop, open_loop = loop or rhc.shrinking_horizon, open_loop or rhc.open_loop
     controls = {

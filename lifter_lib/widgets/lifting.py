@@ -13,23 +13,21 @@ from ..sim.simulator import simulate as sim_simulate
 from . import LiveApp, returned, slider
 
 
-def _lifting_setup(base="fig11", e_error=-0.02, Kp=30.0, Ki=3.0, Kpy=10.0, Kiy=5.0, N=4, hr1=0.25, hr2=0.4,
+def _lifting_setup(e_error=-0.02, Kp=30.0, Ki=3.0, Kpy=10.0, Kiy=5.0, N=4, hr1=0.25, hr2=0.4,
                   alpha=0.3, duration=16.0, gain_units="crank"):
     """The Section 5 setup with the app's knobs."""
-    s = preset(base)
+    s = preset("fig11")
     c1 = replace(s.c1, Kp=Kp, Ki=Ki, Kpy=Kpy, Kiy=Kiy, gain_units=gain_units)
     motor = Motor(a=s.motor.a, alpha=alpha, ts=s.motor.ts)
     return replace(s, c1=c1, e_real=c1.e + e_error, N=N, hr=((0.0, hr1), (8.0, hr2)), motor=motor,
                    duration=duration)
 
 
-def lifting_app(base="fig11", *, simulate=None) -> LiveApp:
+def lifting_app(*, simulate=None) -> LiveApp:
     """Sliders for the e error, the four gains, N, the two Hr and alpha; redraws Figs. 9-11's panels.
 
     Parameters
     ----------
-    base : str
-        The preset the knobs start from (:func:`lifter_lib.sim.presets.preset`).
     simulate : callable, optional
         Signature of :func:`lifter_lib.sim.simulate` (``setup -> SimResult``); default the
         library's.
@@ -38,7 +36,7 @@ def lifting_app(base="fig11", *, simulate=None) -> LiveApp:
     -------
     LiveApp
     """
-    s = preset(base)
+    s = preset("fig11")
     user, simulate = {"simulate": simulate}, simulate or sim_simulate
     controls = {
         "e_error": slider(-0.02, -0.15, 0.15, 0.01, "real e - nominal e [-]", fmt=".3g"),
@@ -53,7 +51,7 @@ def lifting_app(base="fig11", *, simulate=None) -> LiveApp:
     }
 
     def compute(**v):
-        return returned(simulate(_lifting_setup(base, duration=s.duration, **v)), SimResult, "simulate", simulate)
+        return returned(simulate(_lifting_setup(duration=s.duration, **v)), SimResult, "simulate", simulate)
 
     return LiveApp(compute, RunView(new_figure((9, 8)), "controller1"), controls,
                    failure="Cannot simulate", user_code=user)
