@@ -23,6 +23,7 @@ from .sim.presets import preset
 from .sim.simulator import simulate
 from .sim.summaries import phase_peak_errors
 from .sound import analyze
+from .stability.bounce_map import LoopSetup, loop_gains
 from .stability.fits import map_vs_simulator
 from .stability.open_loop import crank_window, open_loop_apexes, orbit_release, period1_interval
 
@@ -252,13 +253,11 @@ def _chapter6() -> list[Claim]:
                     f"status {r.status}")
             if name == "fig11" and not holds:
                 c1 = r.setup.c1
-                dY = c1.linkage.dheight(c1.linkage.theta_from_displacement(c1.Ypref))
-                gi_t = c1.Ki * dY * (1 + r.setup.e_real) * 2 / c1.g
-                gi_y = c1.Kiy * dY
+                lg = loop_gains(LoopSetup(Hr=hr, e_real=r.setup.e_real, c1=c1))
                 note += (f"; NOT reached within the phase: with the gains read as crank-reference corrections "
-                         f"the integral actions gain only {gi_t:.3f} (time, Ki dY/dth (1+e) 2/g) and "
-                         f"{gi_y:.3f} (height, Kiy dY/dth) per bounce, so the last millimetres take tens of "
-                         f"bounces (see fig11_steady_peak_error_m and Chapter 6)")
+                         f"the integral actions gain only {c1.Ki * lg.time:.3f} (time, Ki times the time loop's "
+                         f"gain) and {c1.Kiy * lg.height:.3f} (height, Kiy times the height loop's) per bounce, "
+                         "so the last millimetres take tens of bounces (see fig11_steady_peak_error_m and Chapter 6)")
             claims.append(Claim.judged(f"{name}_peak_error_{tag}_m", statement[name], round(err, 6), rules,
                                        note, "06"))
     order = [Rule(f"|{a} error| at Hr {h} m [m] (threshold: {b}'s error)", abs(errs[a][i]), "<", errs[b][i])
