@@ -410,13 +410,13 @@ def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, rec, env
         notes.append(f"{imp.weak_times.size} burst(s) too faint to time to 0.5 ms (confidence below "
                      f"{settings.min_confidence:g}) are not reported and not used")
     if len(imp) == 0:
-        hint = _other_channel_hint(info, 0, others)
+        hint = _other_channel_hint(0, others)
         raise LifterError(f"{info.name} holds no impacts (no sudden burst above the noise floor){hint}")
     status, message, res = _restitution_or_reason(imp.times, RUN_HOLD_OFFS * settings.hold_off_s)
     if status == "few-impacts":
         message = _few_timed(len(imp), imp.weak_times.size, settings.min_confidence)
     if status != "ok":
-        message += _other_channel_hint(info, len(imp), others)
+        message += _other_channel_hint(len(imp), others)
     return Analysis(info, imp, res, message, status, rec, env, tuple(notes))
 
 
@@ -443,7 +443,7 @@ def _few_timed(n_timed: int, n_faint: int, min_confidence: float) -> str:
             "closer to the ball, in a quieter room, or on a harder table (louder, longer bounces)")
 
 
-def _other_channel_hint(info: SourceInfo, n_here: int, others: dict) -> str:
+def _other_channel_hint(n_here: int, others: dict) -> str:
     better = {c: k for c, k in others.items() if k > n_here}
     if not better:
         return ""

@@ -95,7 +95,7 @@ def bounce_map(x, setup: LoopSetup) -> np.ndarray:
         hb, vb = flight(Y, vba, tau, g)
         return hb - (y - lk.y_min), vb - v
 
-    tau = _first_hit(gap, Tr, *Ball(g=g).above(Y, vba, lk.stroke + 1e-9))
+    tau = _first_hit(gap, Tr, Ball(g=g).above(Y, vba, lk.stroke + 1e-9)[1])
     thc, omc = crank(tau)
     thc = float(lk.theta_from_displacement(min(max(float(lk.displacement(thc)), 0.0), lk.stroke)))
     # (the hit is on the rising branch: re-express the angle there, so the state is periodic)
@@ -129,7 +129,7 @@ def ideal_crank(theta: float, omega: float, targets, coast_alpha: float = 0.0):
     return crank
 
 
-def _first_hit(gap, Tr: float, t_up: float, t_down: float, step: float = 0.0025) -> float:
+def _first_hit(gap, Tr: float, t_down: float, step: float = 0.0025) -> float:
     """The first hit after the ball has left the stroke (or after 0.2 T_ref), searched in steps up to 1.6 T_ref."""
     t = t_down if math.isfinite(t_down) else 0.2 * Tr
     while t < 1.6 * Tr:

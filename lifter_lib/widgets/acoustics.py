@@ -149,7 +149,7 @@ def upload_app(default_path: str = ""):
     return W.VBox([W.HBox([up, chan]), W.HBox([path, go]), out])
 
 
-def _detector_lines(rec: Recording, imp: Impacts, truth=None) -> list[str]:
+def _detector_lines(imp: Impacts, truth=None) -> list[str]:
     """Summary of one detection: how many impacts, missed and extra ones (with ``truth``, an array), and e."""
     line = f"{len(imp)} impacts detected"
     if truth is not None:
@@ -200,7 +200,7 @@ def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
         key = np.asarray(imp.times, dtype=float).tobytes()
         if key not in lines:
             lines.clear()
-            lines[key] = _detector_lines(rec, imp, truth)
+            lines[key] = _detector_lines(imp, truth)
         return {"impacts": imp, "envelope": envelope_from_energy(energy, rec.sample_rate, rec.subtype, s),
                 "hold_off_s": s.hold_off_s, "lines": lines[key]}
 
