@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import require
+from ..output import _json_safe
 from .simulator import SimResult
 
 #: the length of the window a phase's mean apex is taken over [s] (Section 5's "last 2 s")
@@ -59,10 +60,9 @@ class PhaseSummary:
 
     def as_dict(self) -> dict:
         """JSON-ready: NaN becomes None."""
-        num = lambda x: None if math.isnan(x) else x  # noqa: E731
-        return {"Hr": self.hr, "t_start": self.t_start, "t_end": self.t_end, "status": self.status, "note": self.note,
-                "window_s": WINDOW, "data_s": self.data_s, "n_apexes": self.n_apexes,
-                "mean_apex": num(self.mean_apex), "peak_error": num(self.error)}
+        return _json_safe({"Hr": self.hr, "t_start": self.t_start, "t_end": self.t_end, "status": self.status,
+                           "note": self.note, "window_s": WINDOW, "data_s": self.data_s, "n_apexes": self.n_apexes,
+                           "mean_apex": self.mean_apex, "peak_error": self.error})
 
 
 def _phase_windows(setup) -> list[tuple[float, float, float, float]]:
