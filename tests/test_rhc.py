@@ -185,8 +185,8 @@ def test_widget_settings_out_of_range_raise_a_message():
     assert wc.open_loop_runs(alpha=1.0)[0]
     for app in (wc.rhc_app(), wc.division_app(), wc.open_loop_app()):
         # cheap views: their sliders redraw while dragging (lifter_lib.widgets merges the moves)
-        assert all(c.continuous_update for c in app.kwargs_widgets if hasattr(c, "max"))
-        assert all("[" in c.description for c in app.kwargs_widgets if hasattr(c, "max"))
+        assert all(c.continuous_update for c in app.controls.values() if hasattr(c, "max"))
+        assert all("[" in c.description for c in app.controls.values() if hasattr(c, "max"))
     plt.close("all")
 
 

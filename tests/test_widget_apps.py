@@ -60,7 +60,7 @@ def test_app_draws_a_figure_and_leaves_no_pyplot_figure(apps, name):
     app = apps[name]
     assert app.png.startswith(PNG) and len(app.png) > 10_000
     assert not app.error, app.message
-    assert all("[" in w.description for w in app.kwargs_widgets if hasattr(w, "max")), "unit in every label"
+    assert all("[" in w.description for w in app.controls.values() if hasattr(w, "max")), "unit in every label"
     assert not plt.get_fignums(), "a live view must not create pyplot figures"
 
 
@@ -92,7 +92,7 @@ def test_every_control_redraws_the_figure(apps, name):
 def test_controls_at_their_limits_draw_or_explain(apps, name, end):
     app = apps[name]
     starts = app.values()
-    for w in app.kwargs_widgets:
+    for w in app.controls.values():
         if hasattr(w, "max"):
             w.value = getattr(w, end)  # a non-LifterError would raise here
             assert not app.error or ("Traceback" not in app.message and len(app.message.splitlines()) == 1)

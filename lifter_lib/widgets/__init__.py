@@ -98,11 +98,6 @@ class LiveApp(W.VBox):
             w.observe(self._on_change, names="value")
         self.refresh()
 
-    @property
-    def kwargs_widgets(self) -> list:
-        """The controls, in order (the name ``ipywidgets.interactive`` uses)."""
-        return list(self.controls.values())
-
     def values(self) -> dict:
         """The controls' current values, by name."""
         return {name: w.value for name, w in self.controls.items()}
@@ -180,7 +175,6 @@ class LiveApp(W.VBox):
         display(self._repr_mimebundle_(), raw=True)
         self._show_figure()
         self._displayed = True
-
 
 
 # the public apps, imported last: their modules import LiveApp, slider and STYLE from here
