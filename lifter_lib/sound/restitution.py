@@ -54,7 +54,6 @@ class Restitution:
     n_used: int = 0
     ball: Ball = field(default_factory=Ball)
     first: int = 0
-    launch_speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))
     landing_speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
@@ -175,8 +174,7 @@ def restitution(times, ball: Ball = BALL_IN_AIR, trim: bool = True,
     e_drag = math.exp(m)
     return Restitution(T, T[1:] / T[:-1], est, ci, heights, float(no_drag.height_from_landing_speed(v0[0] / est)),
                        e_drag, (math.exp(m - half), math.exp(m + half)), np.exp(le), drag_h,
-                       float(ball.height_from_landing_speed(v_up[0] / e_drag)), int(t.size), ball, first,
-                       v_up, v_down)
+                       float(ball.height_from_landing_speed(v_up[0] / e_drag)), int(t.size), ball, first, v_down)
 
 
 def bounce_problem(res: Restitution) -> str:
@@ -202,7 +200,6 @@ class SpeedDependence:
     """Per-bounce e (with drag) against the impact speed, and the line e = intercept + slope v."""
 
     impact_speeds: np.ndarray
-    e_k: np.ndarray
     intercept: float
     slope: float
     slope_ci95: tuple[float, float]
@@ -232,7 +229,7 @@ def _speed_dependence(res: Restitution) -> SpeedDependence:
     """Fit e = a + b v to the per-bounce e of ``res`` against the impact speed v."""
     _require_bounces(res, "fitting e against the impact speed")
     v = res.landing_speeds[:-1]
-    return SpeedDependence(v, res.drag_ratios, *_line(v, res.drag_ratios))
+    return SpeedDependence(v, *_line(v, res.drag_ratios))
 
 
 def _predict_intervals(first_interval: float, n: int, ball: Ball, e_of_speed) -> np.ndarray:
