@@ -159,8 +159,7 @@ def test_the_capstone_loads_the_course_chapters():
     got = parts.load(NOTEBOOKS_DIR)
     assert set(got.ready) >= {"plate_height", "plan", "rh_controller", "my_flight", "my_impact", "my_next_hit",
                               "my_controller1"}
-    machine, notes = got.machine()
-    assert set(machine) == set(parts.KEYWORDS) and not notes
+    assert set(got.machine()) == set(parts.KEYWORDS)
     assert got.names()["flight"][1] == "5.1"
 
 
@@ -202,7 +201,7 @@ def course_machine():
     from lifter_lib.course.chapters import NOTEBOOKS_DIR
 
     got = parts.load(NOTEBOOKS_DIR)
-    return got, got.machine()[0]
+    return got, got.machine()
 
 
 def test_whole_run_agrees_with_correct_parts(course_machine, library_run):

@@ -219,7 +219,7 @@ class Parts:
     def run(self, setup, plate, **parts):
         """``simulate(setup, plate=plate)`` on the student's machine, ``parts`` replacing some of it;
         a part that fails, or returns what the simulator cannot use, is named (:class:`PartNotReady`)."""
-        machine = {**self.machine()[0], **parts}
+        machine = {**self.machine(), **parts}
         try:
             return simulate(setup, plate=plate, **machine)
         except LifterError as exc:  # the simulator names the part that failed or returned what it cannot use
@@ -233,10 +233,10 @@ class Parts:
         fn, exercise = self.names()[key]
         return PartNotReady("this chapter" if key == "plate" else _chapter_of(fn), exercise, fn, why)
 
-    def machine(self) -> tuple[dict, list[str]]:
-        """The student's machine as simulate's keywords, and notes (none today)."""
+    def machine(self) -> dict:
+        """The student's machine as simulate's keywords."""
         self.plan  # noqa: B018 - not ready: its course line
-        return {key: getattr(self, fn) for key, fn in KEYWORDS.items()}, []
+        return {key: getattr(self, fn) for key, fn in KEYWORDS.items()}
 
     def summary(self) -> str:
         """One line per part: its chapter, and whether it is ready."""
