@@ -66,8 +66,6 @@ def analyze_and_show(source, name=None, channel=None, sample_rate=None, plot: bo
     Analysis or None
         None after printing the one-line message of a file that cannot be analysed.
     """
-    from ..plots.acoustics import plot_analysis
-
     try:
         a = A.analyze(source, sample_rate=sample_rate, channel=channel, name=name)
     except Exception as exc:  # noqa: BLE001 - the student sees one line, whatever went wrong
@@ -75,12 +73,19 @@ def analyze_and_show(source, name=None, channel=None, sample_rate=None, plot: bo
         return None
     print(summary(a))
     if plot:
-        try:
-            show(plot_analysis(a))
-        except Exception as exc:  # noqa: BLE001
-            plt.close("all")
-            print(f"(the figure could not be drawn: {one_line_error(exc)})")
+        draw_analysis(a)
     return a
+
+
+def draw_analysis(a: Analysis) -> None:
+    """Show the figure of ``a`` (:func:`~lifter_lib.plots.acoustics.plot_analysis`), or one line why not."""
+    from ..plots.acoustics import plot_analysis
+
+    try:
+        show(plot_analysis(a))
+    except Exception as exc:  # noqa: BLE001
+        plt.close("all")
+        print(f"(the figure could not be drawn: {one_line_error(exc)})")
 
 
 def clean_path(text: str) -> str:

@@ -13,8 +13,7 @@ import traitlets
 
 from .. import sound as A
 from ..errors import LifterError
-from . import show
-from .acoustics import one_line_error, summary
+from .acoustics import draw_analysis, one_line_error, summary
 
 MAX_SECONDS = 60.0
 
@@ -167,8 +166,6 @@ class Recorder(anywidget.AnyWidget):
 
     def receive(self, samples, sample_rate):
         """Analyse samples recorded at ``sample_rate`` [Hz]; update the widget; return the Analysis."""
-        from ..plots.acoustics import plot_analysis
-
         self.error = ""
         try:
             rate = float(sample_rate)
@@ -186,10 +183,7 @@ class Recorder(anywidget.AnyWidget):
         if self.output is not None:
             with self.output:
                 self.output.clear_output(wait=True)
-                try:
-                    show(plot_analysis(a))
-                except Exception as exc:  # noqa: BLE001
-                    print(f"(the figure could not be drawn: {one_line_error(exc)})")
+                draw_analysis(a)
         return a
 
 
