@@ -45,7 +45,7 @@ def test_export_is_read(tmp_path, how):
     path = tmp_path / name
     path.write_bytes(data)
     ev = read_phyphox(path)
-    assert ev.table == "Event list" and ev.column == "Event time (s)"
+    assert ev.table == "Event list"
     assert np.allclose(ev.times, TIMES, rtol=1e-8, atol=1e-9)
     for a in (A.analyze(path), A.analyze(data, name=name)):
         assert a.ok and a.restitution.estimate == pytest.approx(_analyze_times(TIMES).restitution.estimate, abs=1e-7)

@@ -32,7 +32,6 @@ class PhyphoxEvents:
     times: np.ndarray
     name: str
     table: str
-    column: str = EVENT_COLUMN
 
 
 def _norm(s) -> str:
@@ -85,13 +84,11 @@ def _csv_rows(text: str):
             yield [c.replace(",", ".") for c in row]
 
 
-def _decode_text(raw: bytes, label: str) -> str:
-    for enc in ("utf-8-sig", "latin-1"):
-        try:
-            return raw.decode(enc)
-        except UnicodeDecodeError:
-            continue
-    raise LifterError(f"{label} is not a text file")  # pragma: no cover - latin-1 decodes anything
+def _decode_text(raw: bytes) -> str:
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        return raw.decode("latin-1")  # decodes any bytes
 
 
 def _tables(raw: bytes, label: str):
@@ -111,13 +108,13 @@ def _tables(raw: bytes, label: str):
             if n.lower().endswith(".csv") and not n.startswith("meta/"):
                 info = z.getinfo(n)
                 require(info.file_size < 200_000_000, f"{label}: {n} is too large ({info.file_size} bytes)")
-                yield Path(n).stem, _csv_rows(_decode_text(z.read(n), label))
+                yield Path(n).stem, _csv_rows(_decode_text(z.read(n)))
         return
     require(not label.lower().endswith(".xlsx"),
             f"{label} is not a readable Excel file (an .xlsx is a zip archive, this is not one); export it again "
             "from phyphox")
     require(b"\x00" not in raw[:4096], f"{label} is not a phyphox export (binary data, not CSV or Excel)")
-    yield Path(label).stem, _csv_rows(_decode_text(raw, label))
+    yield Path(label).stem, _csv_rows(_decode_text(raw))
 
 
 def _column(rows, col: int, label: str, table: str) -> np.ndarray:
