@@ -87,7 +87,6 @@ class LiveApp(W.VBox):
         self._displayed = False
         self._scheduled = False
         self.caption = W.HTML()  # a widget: a new caption is one small comm message, not a new output
-        self.moves = {"drawn": 0, "deferred": 0, "merged": 0}
         self.timings_ms = {"compute": [], "draw": [], "encode": []}
         LiveApp.instances.add(self)
         rows = rows if rows is not None else [[name] for name in self.controls]
@@ -126,7 +125,6 @@ class LiveApp(W.VBox):
         for key, ms in zip(("compute", "draw", "encode"), (t1 - t0, t2 - t1, time.perf_counter() - t2),
                            strict=True):
             self.timings_ms[key] = self.timings_ms[key][-99:] + [round(1000 * ms, 2)]
-        self.moves["drawn"] += 1
         self._say(text or "", figure=True)
         return True
 
@@ -145,15 +143,12 @@ class LiveApp(W.VBox):
         if loop is None:  # a test, or a cell that set a value: draw now
             self.refresh()
             return
-        if self._scheduled:  # a redraw is waiting: it will use the latest values
-            self.moves["merged"] += 1
-            return
-        self._scheduled = True
-        loop.call_later(0.002, self._flush)
+        if not self._scheduled:  # else a redraw is waiting: it will use the latest values
+            self._scheduled = True
+            loop.call_later(0.002, self._flush)
 
     def _flush(self) -> None:
         self._scheduled = False
-        self.moves["deferred"] += 1
         try:
             self.refresh(raise_unexpected=False)
         except Exception as exc:  # noqa: BLE001 - a callback must never die silently
