@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import warnings
 from pathlib import Path
 
@@ -66,43 +65,3 @@ def read_notebook(path):
     except Exception as exc:  # nbformat raises several types for a broken file
         msg = str(exc).strip().splitlines()
         raise LifterError(f"{Path(path).name} is not a readable notebook: {msg[0] if msg else type(exc).__name__}") from None
-
-
-def update_navigation(folder) -> list[str]:
-    """Rewrite the last cell of every chapter in ``folder`` to its generated navigation line.
-
-    Parameters
-    ----------
-    folder : str or os.PathLike
-        The folder of the chapters (e.g. ``notebooks``).
-
-    Returns
-    -------
-    list of str
-        The names of the notebooks that changed.
-    """
-    import nbformat
-
-    if not os.path.isdir(folder):
-        raise LifterError(f"{os.fspath(folder)} is not a folder")
-    changed = []
-    for name, _, _ in CHAPTERS:
-        path = Path(folder) / name
-        if not path.exists():
-            continue
-        nb = read_notebook(path)
-        line = navigation(name)
-        last = nb.cells[-1] if nb.cells else None
-        text = last.source if last is not None and last.cell_type == "markdown" else ""
-        if "[Contents](" in text and text.count("|") == 2 and "\n" not in text.strip():  # a navigation line
-            if last.source == line:
-                continue
-            last.source = line
-        else:
-            cell = nbformat.v4.new_markdown_cell(line)
-            cell["id"] = f"nav-{len(nb.cells):03d}"
-            nb.cells.append(cell)
-        nbformat.write(nb, path)
-        changed.append(name)
-    return changed
-
