@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..ball.flight import Ball
 from ..errors import LifterError, require
+from ..output import _json_safe
 from . import loading
 from .detection import (
     DetectorSettings,
@@ -43,9 +43,11 @@ from .loading import (
 )
 from .phyphox import looks_like_phyphox, read_phyphox
 from .restitution import (
-    BALL_IN_AIR,
     DEFAULT_HOLD_OFF_S,
     MIN_RUN,
+    RUN_HOLD_OFFS,
+    RUN_RATIOS,
+    RUN_SPREAD,
     Restitution,
     bounce_problem,
     find_bounce_run,
@@ -96,11 +98,11 @@ class Analysis:
         """A JSON-ready summary (non-finite numbers become None)."""
         imp, info = self.impacts, self.info
         d = {"file": info.name, "kind": info.kind, "sample_rate": info.sample_rate, "channel": info.channel,
-             "n_channels": info.n_channels, "duration_s": _num(info.duration_s), "codec": info.codec,
+             "n_channels": info.n_channels, "duration_s": info.duration_s, "codec": info.codec,
              "status": self.status,
-             "impacts": [{"time": float(t), "amplitude": _num(a), "confidence": _num(c), "snr_db": _num(s)}
+             "impacts": [{"time": t, "amplitude": a, "confidence": c, "snr_db": s}
                          for t, a, c, s in zip(imp.times, imp.amplitudes, imp.confidence, imp.snr_db, strict=True)],
-             "faint_bursts_not_used": [float(t) for t in imp.weak_times]}
+             "faint_bursts_not_used": imp.weak_times.tolist()}
         r = self.restitution
         d["restitution"], d["heights_m"] = None, []
         if r is not None:
@@ -112,12 +114,47 @@ class Analysis:
             d.update(heights_m=r.heights_m.tolist(), heights_drag_m=r.drag_heights_m.tolist(),
                      drop_height_m=r.drop_height_m, drop_height_drag_m=r.drag_drop_height_m)
         d.update({k: v for k, v in (("message", self.message), ("notes", list(self.notes))) if v})
-        return d
+        return _json_safe(d)
 
 
-def _num(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
+def _text(a: Analysis, table: bool = False) -> str:
+    """What the widgets (the impact times on the first line) and ``analyze`` (a table of impacts) print."""
+    imp, r, info = a.impacts, a.restitution, a.info
+    more = " ..." if len(imp) > 12 else ""
+    shown = "" if table else " at " + ", ".join(f"{t:.4f}" for t in imp.times[:12]) + more + " s"
+    if info.kind == "audio":
+        head = (f"{info.name}: {info.sample_rate} Hz, channel {info.channel} of {info.n_channels}, "
+                f"{info.duration_s:.3f} s, {len(imp)} impacts{shown}")
+    else:
+        head = f"{info.name}: {len(imp)} event times{shown}"
+    lines = [head]
+    if table:
+        lines += ["", "  #    time [s]   interval [s]   ratio   amplitude   confidence",
+                  "  --   --------   ------------   -----   ---------   ----------"]
+        T = imp.intervals
+        for i, (t, amp, c) in enumerate(zip(imp.times, imp.amplitudes, imp.confidence, strict=True)):
+            iv = f"{T[i - 1]:12.5f}" if i > 0 else " " * 12
+            ra = f"{T[i - 1] / T[i - 2]:5.3f}" if i > 1 else " " * 5
+            am = f"{amp:9.4f}" if amp == amp else f"{'-':>9}"
+            co = f"{c:10.2f}" if c == c else f"{'-':>10}"
+            lines.append(f"  {i:<3d}{t:10.5f}   {iv}   {ra}   {am}   {co}")
+        lines.append("")
+    lines += [f"note: {n}" for n in a.notes]
+    if r is None:
+        return "\n".join([*lines, f"restitution: not estimated ({a.message})"])
+    if r.n_used < len(imp):
+        lines.append(f"impacts {r.first} to {r.first + r.n_used - 1} are used: the longest run whose intervals "
+                     f"shrink like a bounce (each interval at least {RUN_HOLD_OFFS:g} hold-offs, each ratio in "
+                     f"{RUN_RATIOS[0]:g} .. {RUN_RATIOS[1]:g} and within {100 * RUN_SPREAD:g} % of the ratios before it)")
+    lines += [
+        f"restitution e = {r.estimate:.4f}  (95 % interval {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}; "
+        f"regression of log T on k over {r.n_used} impacts)",
+        f"with air drag (C_d = {r.ball.cd:g}): e = {r.drag_corrected:.4f} "
+        f"(95 % {r.drag_ci95[0]:.4f} .. {r.drag_ci95[1]:.4f}); ignoring drag shifts e by {r.drag_bias:+.4f}",
+        "apex heights g T^2/8 [m]: " + ", ".join(f"{h:.4f}" for h in r.heights_m),
+        f"drop height: {r.drop_height_m:.4f} m (no drag), {r.drag_drop_height_m:.4f} m (with drag)",
+    ]
+    return "\n".join(lines)
 
 
 # ----- matching against ground truth --------------------------------------------------------------
@@ -258,7 +295,7 @@ def _channel_rank(imp: Impacts, env: Envelope) -> tuple:
 
 # ----- the pipeline --------------------------------------------------------------------------------
 def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings = _DEFAULT,
-            ball: Ball = BALL_IN_AIR, name: str | None = None) -> Analysis:
+            name: str | None = None) -> Analysis:
     """Load, detect and estimate: the measurement of Section 2.1 (Fig. 2), as the CLI does it.
 
     Parameters
@@ -272,15 +309,13 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
         The channel to analyse; None or "auto": the one whose impacts decay like a bounce.
     settings : DetectorSettings
         The detector's settings; 1.2 ``hold_off_s`` is also the shortest interval of a run.
-    ball : Ball
-        For the drag correction.
     name : str, optional
         The name used in messages (for bytes, it tells a phyphox export by its suffix).
 
     Returns
     -------
     Analysis
-        ``status`` ``"ok"`` (e estimated), ``"few-impacts"`` or ``"not-bouncing"`` (with a
+        e without and with the drag of a ping-pong ball; ``status`` ``"ok"`` (e estimated), ``"few-impacts"`` or ``"not-bouncing"`` (with a
         ``message`` saying why).
 
     Raises
@@ -298,18 +333,17 @@ def analyze(source, sample_rate=None, channel=None, settings: DetectorSettings =
     ('ok', 8, 0.65)
     """
     settings = as_settings(settings)
-    require(isinstance(ball, Ball), f"ball must be a lifter_lib.ball.Ball, got {type(ball).__name__}")
     require(name is None or isinstance(name, str), f"name must be text or None, got {type(name).__name__}")
     if isinstance(source, Recording):
-        return _analyze_recording(source, settings, ball)
+        return _analyze_recording(source, settings)
     if not isinstance(source, np.ndarray) and (looks_like_phyphox(source, name) or (
             isinstance(source, (bytes, bytearray, memoryview)) and bytes(source[:4]) == b"PK\x03\x04")):
         ev = read_phyphox(source, name)
-        return _analyze_times(ev.times, name=f"{ev.name} ({ev.table})", ball=ball, kind="events")
-    return _analyze_audio(open_audio(source, sample_rate, name), channel, settings, ball)
+        return _analyze_times(ev.times, name=f"{ev.name} ({ev.table})")
+    return _analyze_audio(open_audio(source, sample_rate, name), channel, settings)
 
 
-def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings, ball: Ball) -> Analysis:
+def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings) -> Analysis:
     """Scan every channel of ``src``, pick one (the one asked for, or the best bounce run), decide."""
     idx = resolve_channel(channel, None, src.n_channels, src.name)
     scan = _scan(src, settings)
@@ -325,7 +359,7 @@ def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings, ball: 
     info = SourceInfo(src.name, "audio", src.sample_rate, idx, src.n_channels, scan.n / src.sample_rate,
                       src.codec, src.lossy)
     others = {c: len(scan.impacts[c]) for c in range(src.n_channels) if c != idx}
-    return _decide(info, scan.impacts[idx], settings, ball, rec, scan.envelopes[idx], others)
+    return _decide(info, scan.impacts[idx], settings, rec, scan.envelopes[idx], others)
 
 
 def _scan_recording(rec: Recording, settings: DetectorSettings) -> _Scan:
@@ -358,15 +392,15 @@ def detect_impacts(rec: Recording, settings: DetectorSettings = _DEFAULT) -> Imp
     return _scan_recording(_as_recording(rec), as_settings(settings)).impacts[0]
 
 
-def _analyze_recording(rec: Recording, settings: DetectorSettings, ball: Ball) -> Analysis:
+def _analyze_recording(rec: Recording, settings: DetectorSettings) -> Analysis:
     scan = _scan_recording(rec, settings)
     require(not scan.silent[0], constant_message(rec.name, rec.channel, float(scan.hi[0])))
     info = SourceInfo(rec.name, "audio", rec.sample_rate, rec.channel, rec.n_channels, rec.duration,
                       rec.codec, rec.lossy)
-    return _decide(info, scan.impacts[0], settings, ball, rec, scan.envelopes[0], {})
+    return _decide(info, scan.impacts[0], settings, rec, scan.envelopes[0], {})
 
 
-def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, ball: Ball, rec, env, others) -> Analysis:
+def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, rec, env, others) -> Analysis:
     """Restitution, or why there is none, with notes and the other-channel hint."""
     notes = []
     if info.lossy:
@@ -376,17 +410,17 @@ def _decide(info: SourceInfo, imp: Impacts, settings: DetectorSettings, ball: Ba
         notes.append(f"{imp.weak_times.size} burst(s) too faint to time to 0.5 ms (confidence below "
                      f"{settings.min_confidence:g}) are not reported and not used")
     if len(imp) == 0:
-        hint = _other_channel_hint(info, 0, others)
+        hint = _other_channel_hint(0, others)
         raise LifterError(f"{info.name} holds no impacts (no sudden burst above the noise floor){hint}")
-    status, message, res = _restitution_or_reason(imp.times, ball, 1.2 * settings.hold_off_s)
+    status, message, res = _restitution_or_reason(imp.times, RUN_HOLD_OFFS * settings.hold_off_s)
     if status == "few-impacts":
         message = _few_timed(len(imp), imp.weak_times.size, settings.min_confidence)
     if status != "ok":
-        message += _other_channel_hint(info, len(imp), others)
+        message += _other_channel_hint(len(imp), others)
     return Analysis(info, imp, res, message, status, rec, env, tuple(notes))
 
 
-def _restitution_or_reason(times, ball: Ball, min_interval: float):
+def _restitution_or_reason(times, min_interval: float):
     n = len(times)
     if n < MIN_RUN:
         return "few-impacts", f"only {n} impact(s): e needs at least {MIN_RUN} in a row", None
@@ -394,9 +428,10 @@ def _restitution_or_reason(times, ball: Ball, min_interval: float):
     if z - a < MIN_RUN:
         return ("not-bouncing",
                 f"not a bouncing ball: no {MIN_RUN} impacts in a row have intervals that shrink like a bouncing "
-                f"ball's (longest run {z - a}; each interval ratio must stay between 0.2 and 1.02 and "
-                "within 10 % of the ratios before it) - is the plate moving?", None)
-    res = restitution(times, ball, min_interval=min_interval)
+                f"ball's (longest run {z - a}; each interval ratio must stay between {RUN_RATIOS[0]:g} and "
+                f"{RUN_RATIOS[1]:g} and within {100 * RUN_SPREAD:g} % of the ratios before it) - is the plate "
+                "moving?", None)
+    res = restitution(times, min_interval=min_interval)
     problem = bounce_problem(res)
     return ("not-bouncing", problem, None) if problem else ("ok", "", res)
 
@@ -408,7 +443,7 @@ def _few_timed(n_timed: int, n_faint: int, min_confidence: float) -> str:
             "closer to the ball, in a quieter room, or on a harder table (louder, longer bounces)")
 
 
-def _other_channel_hint(info: SourceInfo, n_here: int, others: dict) -> str:
+def _other_channel_hint(n_here: int, others: dict) -> str:
     better = {c: k for c, k in others.items() if k > n_here}
     if not better:
         return ""
@@ -417,15 +452,14 @@ def _other_channel_hint(info: SourceInfo, n_here: int, others: dict) -> str:
             f"(--channel {c}, or channel={c})")
 
 
-def _analyze_times(times, name: str = "event times", ball: Ball = BALL_IN_AIR, kind: str = "events",
-                   min_interval: float = 1.2 * DEFAULT_HOLD_OFF_S) -> Analysis:
+def _analyze_times(times, name: str = "event times") -> Analysis:
     """e with its interval from impact times alone (a phyphox event list): no amplitudes,
     confidences or SNRs; the same shortest interval as for a recording, so both give one run."""
     t = np.asarray(times, dtype=float)
     require(t.size >= 1, f"{name} holds no event times")
     nan = np.full(t.size, np.nan)
     imp = Impacts(t, nan, nan, nan, 0, "event times")
-    info = SourceInfo(name, kind, None, None, 1, float(t[-1] - t[0]), "none", False)
-    status, message, res = _restitution_or_reason(t, ball, min_interval)
+    info = SourceInfo(name, "events", None, None, 1, float(t[-1] - t[0]), "none", False)
+    status, message, res = _restitution_or_reason(t, RUN_HOLD_OFFS * DEFAULT_HOLD_OFF_S)
     return Analysis(info, imp, res, message, status)
 

@@ -15,13 +15,16 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..ball.flight import Ball, G
+from ..ball.flight import Ball
 from ..errors import require
 
 #: The drop-test ball: a ping-pong ball with quadratic air drag (lifter_lib.ball.Ball defaults).
 BALL_IN_AIR = Ball(drag=True)
-#: The detector's default hold-off [s]; a run ends at an interval under 1.2 of it.
+#: The detector's default hold-off [s]; a run ends at an interval under RUN_HOLD_OFFS of it.
 DEFAULT_HOLD_OFF_S = 0.025
+RUN_HOLD_OFFS = 1.2
+#: A bouncing run's interval ratios lie in RUN_RATIOS, each within RUN_SPREAD of the median before it.
+RUN_RATIOS, RUN_SPREAD = (0.2, 1.02), 0.1
 #: A sequence whose interval ratio is at least this is not a bouncing ball (it would never stop).
 MAX_BOUNCE_RATIO = 0.99
 #: Fewest impacts in a row that make a bouncing ball: 4 intervals whose 3 ratios agree (random
@@ -51,7 +54,6 @@ class Restitution:
     n_used: int = 0
     ball: Ball = field(default_factory=Ball)
     first: int = 0
-    launch_speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))
     landing_speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
@@ -79,8 +81,7 @@ def fit_log_intervals(intervals) -> tuple[float, tuple[float, float]]:
     return float(np.exp(b)), (float(np.exp(b - tq * se)), float(np.exp(b + tq * se)))
 
 
-def _bouncing_run(t: np.ndarray, min_ratio: float = 0.2, max_ratio: float = 1.02, rel_tol: float = 0.1,
-                  min_interval: float = 0.0) -> int:
+def _bouncing_run(t: np.ndarray, min_interval: float = 0.0) -> int:
     """How many of the leading impacts ``t`` form one decaying bounce sequence."""
     T = np.diff(t)
     short = np.flatnonzero(T < min_interval)
@@ -90,10 +91,10 @@ def _bouncing_run(t: np.ndarray, min_ratio: float = 0.2, max_ratio: float = 1.02
         return int(t.size)
     r = (T[1:] / T[:-1]).tolist()  # Python floats: the median of a few numbers is 20x faster
     for k, rk in enumerate(r):
-        off = rk < min_ratio or rk > max_ratio
+        off = not RUN_RATIOS[0] <= rk <= RUN_RATIOS[1]
         if k >= 1:
             ref = statistics.median(r[:k])
-            off = off or abs(rk - ref) > rel_tol * ref
+            off = off or abs(rk - ref) > RUN_SPREAD * ref
         if off:
             return k + 2
     return int(t.size)
@@ -119,8 +120,8 @@ def _flights(ball: Ball, T: np.ndarray):
     return v_up, v_down, np.asarray(ball.rise(v_up)[1], dtype=float)
 
 
-def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True,
-                min_interval: float = 1.2 * DEFAULT_HOLD_OFF_S) -> Restitution:
+def restitution(times, ball: Ball = BALL_IN_AIR, trim: bool = True,
+                min_interval: float = RUN_HOLD_OFFS * DEFAULT_HOLD_OFF_S) -> Restitution:
     """e, heights and drop height from impact times (a drop test on a plate at rest, Section 2.1).
 
     e from the regression of log T(k) on k (:func:`fit_log_intervals`); the heights from the
@@ -132,13 +133,11 @@ def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True
         Impact times [s], increasing.
     ball : Ball
         The ball for the drag correction.
-    g : float, optional
-        Gravity for the heights without drag [m/s^2].
     trim : bool
         Use only the longest run that decays like a bounce (:func:`find_bounce_run`);
         ``n_used`` and ``first`` say which.
     min_interval : float
-        Shortest interval a run may hold [s] (1.2 times the detector's hold-off).
+        Shortest interval a run may hold [s] (RUN_HOLD_OFFS times the detector's hold-off).
 
     Returns
     -------
@@ -166,7 +165,7 @@ def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True
     require(t.size >= 4, f"estimating e needs at least 4 impacts (3 intervals) in one decaying run, got {t.size}")
     T = np.diff(t)
     est, ci = fit_log_intervals(T)
-    no_drag = replace(ball, drag=False, g=g)
+    no_drag = replace(ball, drag=False)
     v0, _, heights = _flights(no_drag, T)
     v_up, v_down, drag_h = _flights(ball, T)
     le = np.log(v_up[1:] / v_down[:-1])
@@ -175,8 +174,7 @@ def restitution(times, ball: Ball = BALL_IN_AIR, g: float = G, trim: bool = True
     e_drag = math.exp(m)
     return Restitution(T, T[1:] / T[:-1], est, ci, heights, float(no_drag.height_from_landing_speed(v0[0] / est)),
                        e_drag, (math.exp(m - half), math.exp(m + half)), np.exp(le), drag_h,
-                       float(ball.height_from_landing_speed(v_up[0] / e_drag)), int(t.size), ball, first,
-                       v_up, v_down)
+                       float(ball.height_from_landing_speed(v_up[0] / e_drag)), int(t.size), ball, first, v_down)
 
 
 def bounce_problem(res: Restitution) -> str:
@@ -202,7 +200,6 @@ class SpeedDependence:
     """Per-bounce e (with drag) against the impact speed, and the line e = intercept + slope v."""
 
     impact_speeds: np.ndarray
-    e_k: np.ndarray
     intercept: float
     slope: float
     slope_ci95: tuple[float, float]
@@ -232,7 +229,7 @@ def _speed_dependence(res: Restitution) -> SpeedDependence:
     """Fit e = a + b v to the per-bounce e of ``res`` against the impact speed v."""
     _require_bounces(res, "fitting e against the impact speed")
     v = res.landing_speeds[:-1]
-    return SpeedDependence(v, res.drag_ratios, *_line(v, res.drag_ratios))
+    return SpeedDependence(v, *_line(v, res.drag_ratios))
 
 
 def _predict_intervals(first_interval: float, n: int, ball: Ball, e_of_speed) -> np.ndarray:
@@ -268,15 +265,13 @@ class DriftComparison:
     speed: SpeedDependence
 
 
-def compare_drift(times, ball: Ball = BALL_IN_AIR) -> DriftComparison:
+def compare_drift(times) -> DriftComparison:
     """Why does the interval ratio rise along a real sequence? Three models, by numbers.
 
     Parameters
     ----------
     times : array_like
-        Impact times [s]; the run of :func:`restitution` is used.
-    ball : Ball
-        A ball with drag; the first model uses the same ball without.
+        Impact times [s]; the run of :func:`restitution` is used, with :data:`BALL_IN_AIR`.
 
     Returns
     -------
@@ -286,10 +281,10 @@ def compare_drift(times, ball: Ball = BALL_IN_AIR) -> DriftComparison:
     Raises
     ------
     LifterError
-        When ``ball`` has no drag, :func:`restitution` refuses the times, or the run holds fewer
+        When :func:`restitution` refuses the times, or the run holds fewer
         than 5 impacts (the drift's 95 % interval needs 3 ratios).
     """
-    require(ball.drag, "compare_drift needs a ball with drag (Ball(drag=True))")
+    ball = BALL_IN_AIR
     res = restitution(times, ball)
     _require_bounces(res, "the drift of the interval ratio")
     obs = res.ratios

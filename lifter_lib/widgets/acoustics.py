@@ -15,7 +15,7 @@ import numpy as np
 from .. import sound as A
 from ..errors import LifterError, require
 from ..plots.live import new_figure
-from ..sound.analysis import Analysis
+from ..sound.analysis import Analysis, _text
 from ..sound.detection import Impacts, envelope, envelope_from_energy
 from ..sound.loading import Recording
 from . import LiveApp, returned, show, slider
@@ -34,26 +34,10 @@ def summary(a: Analysis) -> str:
     Returns
     -------
     str
-        The source, its impacts, e with its 95 % interval and the apex heights, one per line.
+        The source, its impact times, e with its 95 % interval, the apex and drop heights, one per line.
     """
     require(isinstance(a, Analysis), f"a must be an Analysis (from analyze), got {type(a).__name__}")
-    info, imp, r = a.info, a.impacts, a.restitution
-    shown = ", ".join(f"{t:.4f}" for t in imp.times[:12]) + (" ..." if len(imp) > 12 else "")
-    if info.kind == "audio":
-        head = (f"{info.name}: {info.sample_rate} Hz, channel {info.channel} of {info.n_channels}, "
-                f"{info.duration_s:.2f} s, {len(imp)} impacts at {shown} s")
-    else:
-        head = f"{info.name}: {len(imp)} event times at {shown} s"
-    lines = [head] + [f"note: {n}" for n in a.notes]
-    if r is None:
-        lines.append(f"e not estimated: {a.message}")
-    else:
-        lines.append(f"e = {r.estimate:.4f} (95 % {r.ci95[0]:.4f} .. {r.ci95[1]:.4f}) from {r.n_used} impacts; "
-                     f"with drag {r.drag_corrected:.4f}")
-        lines.append("apex heights [cm]: " + ", ".join(f"{h * 100:.2f}" for h in r.heights_m[:12])
-                     + (" ..." if r.heights_m.size > 12 else "")
-                     + f"; drop height {r.drop_height_m * 100:.1f} cm ({r.drag_drop_height_m * 100:.1f} with drag)")
-    return "\n".join(lines)
+    return _text(a)
 
 
 def one_line_error(exc: BaseException) -> str:
@@ -82,8 +66,6 @@ def analyze_and_show(source, name=None, channel=None, sample_rate=None, plot: bo
     Analysis or None
         None after printing the one-line message of a file that cannot be analysed.
     """
-    from ..plots.acoustics import plot_analysis
-
     try:
         a = A.analyze(source, sample_rate=sample_rate, channel=channel, name=name)
     except Exception as exc:  # noqa: BLE001 - the student sees one line, whatever went wrong
@@ -91,12 +73,19 @@ def analyze_and_show(source, name=None, channel=None, sample_rate=None, plot: bo
         return None
     print(summary(a))
     if plot:
-        try:
-            show(plot_analysis(a))
-        except Exception as exc:  # noqa: BLE001
-            plt.close("all")
-            print(f"(the figure could not be drawn: {one_line_error(exc)})")
+        draw_analysis(a)
     return a
+
+
+def draw_analysis(a: Analysis) -> None:
+    """Show the figure of ``a`` (:func:`~lifter_lib.plots.acoustics.plot_analysis`), or one line why not."""
+    from ..plots.acoustics import plot_analysis
+
+    try:
+        show(plot_analysis(a))
+    except Exception as exc:  # noqa: BLE001
+        plt.close("all")
+        print(f"(the figure could not be drawn: {one_line_error(exc)})")
 
 
 def clean_path(text: str) -> str:
@@ -165,7 +154,7 @@ def upload_app(default_path: str = ""):
     return W.VBox([W.HBox([up, chan]), W.HBox([path, go]), out])
 
 
-def _detector_lines(rec: Recording, imp: Impacts, truth=None) -> list[str]:
+def _detector_lines(imp: Impacts, truth=None) -> list[str]:
     """Summary of one detection: how many impacts, missed and extra ones (with ``truth``, an array), and e."""
     line = f"{len(imp)} impacts detected"
     if truth is not None:
@@ -216,7 +205,7 @@ def detector_explorer(rec: Recording, truth=None, *, detect=None) -> LiveApp:
         key = np.asarray(imp.times, dtype=float).tobytes()
         if key not in lines:
             lines.clear()
-            lines[key] = _detector_lines(rec, imp, truth)
+            lines[key] = _detector_lines(imp, truth)
         return {"impacts": imp, "envelope": envelope_from_energy(energy, rec.sample_rate, rec.subtype, s),
                 "hold_off_s": s.hold_off_s, "lines": lines[key]}
 
