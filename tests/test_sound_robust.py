@@ -218,7 +218,7 @@ def test_short_recordings(tmp_path, capsys, sr):
                 assert err.count("\n") == 1 and "Traceback" not in err and out == ""
             else:
                 assert "impacts" in out and "not estimated" in out and err == ""
-            assert W.analyze_and_show(path.read_bytes(), name=path.name, plot=False) is None or True
+            W.analyze_and_show(path.read_bytes(), name=path.name, plot=False)  # shows its result, raises nothing
             shown = capsys.readouterr().out
             assert "Traceback" not in shown and shown.strip()
     with pytest.raises(LifterError, match="too short"):
