@@ -120,7 +120,7 @@ def test_fewer_than_five_timed_says_how_many_were_heard_and_what_to_do():
 #: is placed within 1 ms; bench/detection.py --floor): 5 dB where every seed reaches it; the others as
 #: measured, with the seeds that give no e (8-bit 8 kHz: none does, see bench/detection.py --floor)
 FLOOR_DB = {"16-bit 48 kHz": 5.0, "24-bit 96 kHz, hum": 5.0, "32-bit 44.1 kHz, clipped": 5.0, "opus (ogg)": 5.0,
-            "vorbis (ogg)": 5.0, "aac (m4a)": 6.4, "mp3": 6.4, "ac3": 6.4, "mp2": 10.5, "opus 16 kHz (ogg)": 11.8,
+            "vorbis (ogg)": 5.0, "aac (m4a)": 5.0, "mp3": 5.0, "ac3": 5.0, "mp2": 10.5, "opus 16 kHz (ogg)": 7.7,
             "aac 16 kHz (m4a)": 17.3, "8-bit 22.05 kHz, clipped": 20.0, "mp3 8 kHz": 20.0}
 NO_E = {"mp3 8 kHz": 1}
 

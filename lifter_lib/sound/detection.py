@@ -5,12 +5,17 @@ candidates (a jump of ``jump_db``), its 4 ms sums over the noise's spread the fa
 loudest wins and holds off the next ``hold_off_s``. An Akaike picker places the onset, on the first
 difference for a loud burst (to a fraction of a sample), on the band-passed signal for a faint one;
 its SNR gives a confidence, and onsets below ``min_confidence`` are only :attr:`Impacts.weak_times`.
+A faint burst (under 12 dB) is timed where the template below matches it best, if within 1.5 ms.
 After the last impact of a run whose intervals shrink like a bounce's (and again after those found),
 the next is looked for where it is due, t_k + r (t_k - t_(k-1)): the best match of the run's latest
 clear impact (its band-passed first 4 ms) within :data:`PREDICT_WINDOW` of it counts if it stands
 :data:`MATCH_Z` spreads out (its SNR: the match's) and, below one spread more or if that impact was
-clipped, the picker places an onset within 1 ms of it. Only where the sound is on (:func:`sound_span`:
-not a codec's priming or padding) is an impact looked for.
+clipped, the picker places an onset within 1 ms of it. From five times on, the line log T(k) through
+the run (Section 2.1) says when to within w (:func:`_next_due`): a match below one spread more away from
+there is none, and one in there needs no picker where it stands sqrt(DUE_Z^2 - 2 ln(W / w)) spreads
+out (W: the window's half-width): the largest of N lags of noise grows as sqrt(2 ln N), so a window
+ten times narrower holds a false match as often at a bar lowered by 2 ln 10 in z^2 (:data:`DUE_Z`).
+Only where the sound is on (:func:`sound_span`: not a codec's priming or padding) is an impact looked for.
 """
 
 from __future__ import annotations
@@ -43,6 +48,10 @@ PREDICT_WINDOW = 0.1
 #: (4.5: in the few hundred independent lags of a window, noise reaches it about once in a thousand
 #: windows; below 5.5 the onset picker must also agree within 1 ms: the match's own onset is the better)
 MATCH_Z = 4.5
+#: the narrowest window [s] a run's line puts a due bounce in, and the bar (spreads of the match away from
+#: its own 8 ms) at the full window that falls as it narrows: noise matches there, on 34,000 searches in the
+#: noise of every case of the calibration, 5 in 10,000 times (the rule before, with no line: 8 in 10,000)
+DUE_MIN_S, DUE_Z = 0.0003, 4.8
 #: a lossy codec smears the step where the sound starts or stops (after its priming samples, into
 #: its padding) over its transform window: no impact is timed within this many samples of either
 CODEC_SETTLE = 2048
@@ -469,6 +478,20 @@ def _confidence(snr_db: float) -> float:
     return min(1.0, max(0.0, (float(snr_db) - 6.0) / 24.0))
 
 
+def _next_due(run, half: float) -> tuple[float, float]:
+    """When the bounce after ``run`` (five times [s] or more) is due, and how closely [s]: the next point of
+    the line log T(k) through its last 4 to 6 intervals (Section 2.1), within 3 sigma of that prediction
+    (at least :data:`DUE_MIN_S`, at most ``half``)."""
+    T = np.diff(run[-7:])
+    k = np.arange(T.size) - (T.size - 1) / 2
+    b, c = np.polyfit(k, np.log(T), 1)
+    res = np.log(T) - b * k - c
+    kn = (T.size + 1) / 2
+    due = math.exp(b * kn + c)
+    w = 3 * due * math.sqrt(res @ res / (T.size - 2) * (1 + 1 / T.size + kn * kn / (k @ k)))
+    return run[-1] + due, min(half, max(DUE_MIN_S, w))
+
+
 class OnsetRefiner:
     """Refines candidate frames into onsets, in order, keeping only a few numbers per impact (its
     time, amplitude, confidence and SNR), never the audio around it."""
@@ -501,6 +524,8 @@ class OnsetRefiner:
             if not ok or _confidence(snr) < self.settings.min_confidence:
                 self.weak.append((a + k if ok else int(f) * self.hop + self.hop / 2) / self.sr)
                 continue
+            if snr < 12 and self.template is not None and not self.template[3]:  # faint: the picker strays
+                k = self._by_match(y[i], k)
             self.rows.append(((a + k) / self.sr, peak, _confidence(snr), snr))
             self.prev_end = int(a + k) + 1
             n = int(round(0.004 * self.sr))
@@ -509,9 +534,21 @@ class OnsetRefiner:
                 rails = np.count_nonzero(w[i] == w[i].max()) + np.count_nonzero(w[i] == w[i].min()) > 2  # clipped
                 self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak, rails)
 
+    def _by_match(self, y: np.ndarray, k: float) -> float:
+        """A faint burst's onset ``k`` (into its band-passed row ``y``) where the template matches it best,
+        if that is within 1.5 ms (the picker strays by a ms and more below 12 dB; the match does not)."""
+        tm, frac = self.template[:2]
+        mf = np.correlate(y, tm, "valid")
+        j = int(np.argmax(mf))
+        if not 0 < j < mf.size - 1 or abs(j + frac - k) > 0.0015 * self.sr:
+            return k
+        den = mf[j - 1] - 2 * mf[j] + mf[j + 1]
+        return j + frac + (0.5 * (mf[j - 1] - mf[j + 1]) / den if den < 0 else 0.0)
+
     def due(self):
         """For every run of shrinking intervals whose next bounce was not found: the sample range
-        ``(a, z)`` after its last impact in which its next bounces are due, and its last three times."""
+        ``(a, z)`` after its last impact in which its next bounces are due, and the run's last times
+        (three to seven)."""
         t = np.sort([r[0] for r in self.rows])
         for i in range(2, t.size) if self.template is not None else ():
             r = (t[i] - t[i - 1]) / (t[i - 1] - t[i - 2])
@@ -519,18 +556,20 @@ class OnsetRefiner:
             if 0.3 <= r <= 0.98 and (i + 1 == t.size or t[i + 1] > p):
                 end = t[i] + min(3.0, (t[i] - t[i - 1]) * r / (1 - r) * 1.2 + 0.05)
                 z = int(min(end, t[i + 1] - self.settings.hold_off_s if i + 1 < t.size else end, self.stop) * self.sr)
-                yield (int(t[i] * self.sr), z), t[i - 2: i + 1]
+                j = i - 2  # back along the run while its intervals shrink like a bounce's
+                while j > max(0, i - 6) and 0.3 <= (t[j + 1] - t[j]) / (t[j] - t[j - 1]) <= 0.98:
+                    j -= 1
+                yield (int(t[i] * self.sr), z), t[j: i + 1]
 
     def extend(self, x: np.ndarray, a: int, run) -> None:
-        """Add the bounces due after ``run`` (three times [s]) found in ``x`` (samples from index ``a``)."""
+        """Add the bounces due after ``run`` (its last times [s]) found in ``x`` (samples from index ``a``)."""
         from scipy import signal as sps  # here, not at the top: scipy.signal takes 0.5 s to import
         tm, frac, peak, rails = self.template
-        n, sr = tm.size, self.sr
-        r = (run[2] - run[1]) / (run[1] - run[0])
-        t0, t1 = run[1:]
-        while r * (t1 - t0) >= 1.2 * self.settings.hold_off_s:
-            T = r * (t1 - t0)
-            lo, hi = (int(round((t1 + T + s * (PREDICT_WINDOW * T + 0.002)) * sr)) - a for s in (-1, 1))
+        n, sr, run = tm.size, self.sr, list(run)
+        r = (run[-1] - run[-2]) / (run[-2] - run[-3])
+        while r * (run[-1] - run[-2]) >= 1.2 * self.settings.hold_off_s:
+            T = r * (run[-1] - run[-2])
+            lo, hi = (int(round((run[-1] + T + s * (PREDICT_WINDOW * T + 0.002)) * sr)) - a for s in (-1, 1))
             s0 = lo - (hi - lo) - n
             if s0 < 0 or hi + 2 * n > x.size:
                 return
@@ -538,21 +577,29 @@ class OnsetRefiner:
             mf = np.correlate(y[s0:], tm, "valid")
             j = int(np.argmax(mf))
             sg = 1.4826 * float(np.median(np.abs(mf))) + 1e-30
-            if not (lo - s0 <= j <= hi - s0 and mf[j] >= MATCH_Z * sg):
+            if not lo - s0 <= j <= hi - s0:
                 return
             den = mf[j - 1] - 2 * mf[j] + mf[j + 1]
             onset = (a + s0 + j + frac + (0.5 * (mf[j - 1] - mf[j + 1]) / den if den < 0 else 0.0)) / sr
-            snr = 20 * math.log10(mf[j] / sg)
-            w0 = int(onset * sr) - a - int(self.settings.pre_s * sr)  # (below MATCH_Z + 1, or clipped) the picker must agree
-            w = x[None, w0: w0 + int((self.settings.pre_s + self.settings.post_s + 0.003) * sr)]
-            ok, k = _refine_rows(w, sps.sosfilt(self.sos, w - w[:, :1]), np.array([int(onset * sr) - a - w0]),
-                                 self.hop, sr, self.var_floor)[:2]
-            if _confidence(snr) < self.settings.min_confidence or (rails or mf[j] < (MATCH_Z + 1) * sg) and (
-                    not ok[0] or abs(a + w0 + k[0] - onset * sr) > 1e-3 * sr):
+            snr = 20 * math.log10(max(mf[j], 1e-30) / sg)
+            half = (hi - lo) / 2 / sr
+            due, w = _next_due(run, half) if len(run) >= 5 else (onset, half)
+            if mf[j] < (MATCH_Z + 1) * sg and abs(onset - due) > w:
+                return  # a faint match away from where the run's line puts the bounce
+            # (its spread without the match's own 8 ms: a faint bounce's lifts the median by 0-30 %)
+            z = mf[j] / (1.4826 * float(np.median(np.abs(np.r_[mf[: max(0, j - n)], mf[j + n:]]))) + 1e-30)
+            if rails or mf[j] < (MATCH_Z + 1) * sg and not (w < half and z * z >= DUE_Z * DUE_Z - 2 * math.log(half / w)):
+                w0 = int(onset * sr) - a - int(self.settings.pre_s * sr)  # the picker must agree within 1 ms
+                seg = x[None, w0: w0 + int((self.settings.pre_s + self.settings.post_s + 0.003) * sr)]
+                ok, k = _refine_rows(seg, sps.sosfilt(self.sos, seg - seg[:, :1]), np.array([int(onset * sr) - a - w0]),
+                                     self.hop, sr, self.var_floor)[:2]
+                if mf[j] < MATCH_Z * sg or not ok[0] or abs(a + w0 + k[0] - onset * sr) > 1e-3 * sr:
+                    return
+            if _confidence(snr) < self.settings.min_confidence:
                 return
             self.rows.append((onset, peak * mf[j] / float(tm @ tm), _confidence(snr), snr))
             self.weak = [u for u in self.weak if abs(u - onset) > PREDICT_WINDOW * T + 0.002]
-            t0, t1 = t1, onset
+            run.append(onset)
 
     def impacts(self) -> Impacts:
         """Everything added so far."""
