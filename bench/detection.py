@@ -289,7 +289,7 @@ def _why(t, err, a, trace, delay, settings):
     if np.any(np.abs(np.asarray(trace["frames"]) - t) <= 0.005):
         return "a candidate, rejected: its onset fell before the previous impact's"
     if any(lo < t < hi for lo, hi, _ in trace["searches"]):
-        return "not detected: the due-bounce search stopped at or before it (no match >= MATCH_Z where due)"
+        return "not detected: the due-bounce search stopped at or before it (no match that counts where due)"
     if not trace["template"]:
         return "not detected: no candidate, and no due-bounce search (no impact of 20 dB in the onset band to match)"
     return "not detected: no candidate, and no due-bounce search (no run of 3 shrinking intervals before it)"

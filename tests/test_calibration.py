@@ -120,7 +120,7 @@ def test_fewer_than_five_timed_says_how_many_were_heard_and_what_to_do():
 #: is placed within 1 ms; bench/detection.py --floor): 5 dB where every seed reaches it; the others as
 #: measured, with the seeds that give no e (8-bit 8 kHz: none does, see bench/detection.py --floor)
 FLOOR_DB = {"16-bit 48 kHz": 5.0, "24-bit 96 kHz, hum": 5.0, "32-bit 44.1 kHz, clipped": 5.0, "opus (ogg)": 5.0,
-            "vorbis (ogg)": 5.0, "aac (m4a)": 5.0, "mp3": 5.0, "ac3": 5.0, "mp2": 10.5, "opus 16 kHz (ogg)": 7.7,
+            "vorbis (ogg)": 5.0, "aac (m4a)": 5.0, "mp3": 5.0, "ac3": 5.0, "mp2": 5.0, "opus 16 kHz (ogg)": 7.7,
             "aac 16 kHz (m4a)": 17.3, "8-bit 22.05 kHz, clipped": 20.0, "mp3 8 kHz": 20.0}
 NO_E = {"mp3 8 kHz": 1}
 
@@ -140,3 +140,16 @@ def test_the_floor_over_13_seeds(case):
         no_e += not a.ok
     assert max(floors) <= FLOOR_DB[case[0]] + 0.05, (case[0], np.round(floors, 1))
     assert no_e <= NO_E.get(case[0], 0), (case[0], no_e)
+
+
+def test_a_due_bounce_is_looked_for_where_the_line_through_its_run_puts_it():
+    """From five impacts on, the line log T(k) through the run says when the next bounce is due: exactly
+    for intervals that shrink by e, to the narrowest window; where the intervals scatter (a timing error
+    of 1 ms), within a wider window that still holds the truth, and never wider than the search's."""
+    t = 0.3 + np.concatenate([[0.0], np.cumsum(0.42 * 0.8 ** np.arange(7))])
+    due, w = detection._next_due(t[:-1], 0.01)
+    assert due == pytest.approx(t[-1], abs=1e-9) and w == detection.DUE_MIN_S
+    jitter = np.random.default_rng(1).normal(0.0, 1e-3, t.size - 1)
+    due, w = detection._next_due(t[:-1] + jitter, 0.01)
+    assert detection.DUE_MIN_S < w <= 0.01 and abs(due - t[-1]) <= w
+    assert detection._next_due(t[:-1] + 20 * jitter, 0.01)[1] == 0.01

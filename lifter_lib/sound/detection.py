@@ -49,8 +49,9 @@ PREDICT_WINDOW = 0.1
 #: windows; below 5.5 the onset picker must also agree within 1 ms: the match's own onset is the better)
 MATCH_Z = 4.5
 #: the narrowest window [s] a run's line puts a due bounce in, and the bar (spreads of the match away from
-#: its own 8 ms) at the full window that falls as it narrows: noise matches there, on 34,000 searches in the
-#: noise of every case of the calibration, 5 in 10,000 times (the rule before, with no line: 8 in 10,000)
+#: its own 8 ms) at the full window that falls as it narrows: in 34,000 searches in the noise of every case
+#: of the calibration a noise match counts 5 times in 10,000 with the run's times exact (8 without the line),
+#: 8 in 10,000 with 0.3 ms of error in them (8 without)
 DUE_MIN_S, DUE_Z = 0.0003, 4.8
 #: a lossy codec smears the step where the sound starts or stops (after its priming samples, into
 #: its padding) over its transform window: no impact is timed within this many samples of either
