@@ -331,25 +331,29 @@ def next_targets(state: Controller1State, meas: Measurement, params: Controller1
     >>> round(targets.T_ref, 3), round(targets.V_ref, 3), state.k
     (0.46, 0.397, 1)
     """
-    p = params
-    if meas.Hr <= p.Ypref:
-        raise LifterError(f"desired height Hr = {meas.Hr:.4g} m must be above the hit height {p.Ypref:.4g} m")
     f = float
-    out = step(int(state.k), f(state.t_last), f(state.y_last), f(state.sum_eT), f(state.sum_ey), f(meas.t),
-               f(meas.Y), f(meas.plate_speed), f(meas.theta), f(meas.omega), f(meas.Hr), e=f(p.e), Kp=f(p.Kp),
-               Ki=f(p.Ki), Kpy=f(p.Kpy), Kiy=f(p.Kiy), plate_units=p.gain_units == "plate", c1=p)
-    fail = Failure(int(out["fail"]))
-    if fail == Failure.NOT_AFTER:
-        raise HitImpossible(f"hit at t = {meas.t:.6g} s is not after the previous one ({state.t_last:.6g} s)", fail)
-    if fail == Failure.NO_ROOT:
+    out = _hit_targets(int(state.k), f(state.t_last), f(state.y_last), f(state.sum_eT), f(state.sum_ey), f(meas.t),
+                       f(meas.Y), f(meas.plate_speed), f(meas.theta), f(meas.omega), f(meas.Hr), params)
+    targets = Targets(out["t_hit"], out["T_ref"], out["Y_ref"], out["V_ref"], out["M_ref"], out["Vm_ref"], out["V_bf"],
+                      out["V_ba"], out["V_bf_next"], out["e_T"], out["e_y"])
+    return targets, Controller1State(state.k + 1, out["t_last"], out["y_last"], out["sum_eT"], out["sum_ey"])
+
+
+def _hit_targets(k, t_last, y_last, sum_eT, sum_ey, t, Y, plate_speed, theta, omega, Hr, p: Controller1Params) -> dict:
+    """:func:`next_targets` on floats without its records (the simulator's path): :func:`step`'s dict, every
+    value finite, or the same errors."""
+    if Hr <= p.Ypref:
+        raise LifterError(f"desired height Hr = {Hr:.4g} m must be above the hit height {p.Ypref:.4g} m")
+    out = step(k, t_last, y_last, sum_eT, sum_ey, t, Y, plate_speed, theta, omega, Hr, e=p.e, Kp=p.Kp, Ki=p.Ki,
+               Kpy=p.Kpy, Kiy=p.Kiy, plate_units=p.gain_units == "plate", c1=p)
+    if out["fail"] == Failure.NOT_AFTER:
+        raise HitImpossible(f"hit at t = {t:.6g} s is not after the previous one ({t_last:.6g} s)", Failure.NOT_AFTER)
+    if out["fail"] == Failure.NO_ROOT:
         raise HitImpossible(
-            f"hit could not happen: launched at {float(out['V_ba']):.4g} m/s from {meas.Y:.4g} m the ball does not "
-            f"come down to {p.Ypref:.4g} m (Eq. 11 has no root)", fail)
-    f = {key: float(v) for key, v in out.items()}
-    if not all(map(math.isfinite, f.values())):
-        bad = [key for key, v in f.items() if not math.isfinite(v)]
-        raise LifterError(f"Controller 1: the targets of the hit at t = {meas.t:.6g} s are not finite "
+            f"hit could not happen: launched at {out['V_ba']:.4g} m/s from {Y:.4g} m the ball does not "
+            f"come down to {p.Ypref:.4g} m (Eq. 11 has no root)", Failure.NO_ROOT)
+    if not all(map(math.isfinite, out.values())):
+        bad = [key for key, v in out.items() if not math.isfinite(v)]
+        raise LifterError(f"Controller 1: the targets of the hit at t = {t:.6g} s are not finite "
                           f"({', '.join(bad)}): the gains, the sums or the measurement are too large")
-    targets = Targets(f["t_hit"], f["T_ref"], f["Y_ref"], f["V_ref"], f["M_ref"], f["Vm_ref"], f["V_bf"],
-                      f["V_ba"], f["V_bf_next"], f["e_T"], f["e_y"])
-    return targets, Controller1State(state.k + 1, f["t_last"], f["y_last"], f["sum_eT"], f["sum_ey"])
+    return out

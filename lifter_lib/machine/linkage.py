@@ -56,13 +56,13 @@ def plate_motion(theta, omega=0.0, omega_dot=0.0, L=_L, L1=_L1, L2=_L2):
     return y, dy * omega, d2y * omega * omega + dy * omega_dot
 
 
-def _eq1(theta, L, L1, L2):
-    """Eq. 1 and its derivative with the terms they share: sin, cos, c, sqrt(1 - c^2), y, y'."""
+def _eq1(theta, L, L1, L2, slope=True):
+    """Eq. 1 and (``slope``) its derivative with the terms they share: sin, cos, c, sqrt(1 - c^2), y, y'."""
     xp = lib(theta)
     st, ct = xp.sin(theta), xp.cos(theta)
     c = L / L2 - (L1 / L2) * ct
     s = xp.sqrt(1.0 - c * c)
-    return st, ct, c, s, L1 * st + L2 * s, L1 * ct - L1 * st * c / s
+    return st, ct, c, s, L1 * st + L2 * s, (L1 * ct - L1 * st * c / s) if slope else None
 
 
 def plate_state(theta, omega=0.0, L=_L, L1=_L1, L2=_L2):
@@ -73,7 +73,7 @@ def plate_state(theta, omega=0.0, L=_L, L1=_L1, L2=_L2):
 
 def plate_height(theta, L=_L, L1=_L1, L2=_L2):
     """Eq. 1: the height ``y`` [m] of the plate's point P above the motor shaft at crank angle ``theta``."""
-    return _eq1(theta, L, L1, L2)[4]
+    return _eq1(theta, L, L1, L2, slope=False)[4]
 
 
 def rising_angle(y, L=_L, L1=_L1, L2=_L2):

@@ -22,6 +22,7 @@ from ..control.controller1 import (
     Failure,
     HitImpossible,
     Measurement,
+    _hit_targets,
     next_targets,
 )
 from ..control.min_energy import HOLDS
@@ -345,7 +346,8 @@ class _Run:
         self.bound = plate is flight is hit_finder is None and not s.ball.drag  # the library's own parts
         self.slope_max = lk.L1 / math.sqrt(1.0 - ((lk.L + lk.L1) / lk.L2) ** 2)  # >= |dY/dtheta| (Eq. 1, |c| <= (L+L1)/L2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
-        self.c1state = Controller1State.at_release(0.0, float(s.release_height))
+        at_release = Controller1State.at_release(0.0, float(s.release_height))  # kept as its fields
+        self.c1state = tuple(getattr(at_release, name) for name in _STATE_FIELDS)
         self.rows, self.segments = [], []  # the collision table (rows of _COLUMNS); every flight's (start, height, speed)
         self.rest_from = []  # times at which the ball came to rest on the plate (open control)
         self.code, self.lost_time, self.lost_text = LostReason.NONE, None, ""
@@ -576,14 +578,17 @@ class _Run:
         elif outcome:
             self._lose(tc, outcome)
         elif not self.open_control:
-            pred, yref, vref = self._controller1(tc, te, Measurement(tm, ym, vpl, thc, omc, Hr))
+            pred, yref, vref = self._controller1(tc, te, (tm, ym, vpl, thc, omc, Hr))
         self.rows.append([tc, tm, yc, vpl, vin, vout, pred, math.nan, apex, tc + t_apex, Hr, yref, vref])
 
-    def _controller1(self, tc: float, te: float, meas: Measurement):
-        """Controller 1's targets start Controller 2's next plan (from the next sample)."""
-        nan3 = math.nan, math.nan, math.nan
+    def _controller1(self, tc: float, te: float, meas: tuple):
+        """Controller 1's targets from the Measurement's fields ``meas`` start Controller 2's next plan (from
+        the next sample). The library's own runs on floats, without the records."""
+        nan3, own = (math.nan, math.nan, math.nan), self.controller1 is not next_targets
+        if own:  # the user's gets the records (a record it cannot take is an error, not a refusal)
+            state, meas = Controller1State(*self.c1state), Measurement(*meas)
         try:
-            out = self.controller1(self.c1state, meas, self.s.c1)
+            out = self.controller1(state, meas, self.s.c1) if own else _hit_targets(*self.c1state, *meas, self.s.c1)
         except HitImpossible as exc:
             self._lose(tc, LostReason.NO_ROOT if exc.failure == Failure.NO_ROOT else LostReason.NOT_AFTER, str(exc))
             return nan3
@@ -591,25 +596,25 @@ class _Run:
             self._lose(tc, LostReason.BAD_TARGETS, f"Controller 1 refused the hit: {exc}")
             return nan3
         except Exception as exc:  # noqa: BLE001 - a user's Controller 1 failed: an error, not a refusal
-            if self.controller1 is next_targets:
+            if not own:
                 raise
             raise LifterError(f"controller1 raised {type(exc).__name__}: {exc}"[:200]) from None
-        if self.controller1 is next_targets:  # finite floats (it raises otherwise)
-            tg, state = out
-        else:
+        if own:
             tg, state = _targets_of(out)
-            if not all(math.isfinite(float(getattr(tg, name))) for name in _TARGET_FIELDS):
+            out = {name: float(getattr(tg, name)) for name in _TARGET_FIELDS}
+            if not all(map(math.isfinite, out.values())):
                 self._lose(tc, LostReason.BAD_TARGETS)
                 return nan3
-        self.c1state = state
-        if tg.t_hit <= te + self.ts:
+            out.update(k=state.k, t_last=state.t_last, y_last=state.y_last, sum_eT=state.sum_eT, sum_ey=state.sum_ey)
+        self.c1state = tuple(out[name] for name in _STATE_FIELDS)
+        if out["t_hit"] <= te + self.ts:
             self._lose(tc, LostReason.EARLY)
         elif self.own_ctrl2 is None:
-            self.ctrl2.start(te, (self.th, self.om), float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+            self.ctrl2.start(te, (self.th, self.om), out["M_ref"], out["Vm_ref"], out["t_hit"])
         else:  # the generator starts at the next sample, from the state measured there
-            self.c2_target = (te, float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+            self.c2_target = (te, out["M_ref"], out["Vm_ref"], out["t_hit"])
         self.new_plan = True  # (a lost run ends all the same)
-        return float(tg.t_hit), float(tg.Y_ref), float(tg.V_ref)
+        return out["t_hit"], out["Y_ref"], out["V_ref"]
 
     def _own_plate_trace(self, TH: np.ndarray) -> np.ndarray:
         """The user's plate height at every sample: one call on the whole array when their function
@@ -638,6 +643,7 @@ class _Run:
 
 
 _TARGET_FIELDS = ("t_hit", "Y_ref", "V_ref", "M_ref", "Vm_ref")
+_STATE_FIELDS = tuple(f.name for f in fields(Controller1State))
 
 
 def _what(value) -> str:
