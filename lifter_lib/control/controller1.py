@@ -250,8 +250,9 @@ def _height_target(k, sum_ey, Y, Kpy, Kiy, plate_units, c1: Controller1Params):
     lo, hi = c1.y_limits
     th_pref, th_lo, th_hi = c1.theta_refs
     Y_ref_plate = clip(c1.Ypref + Kpy * e_y + Kiy * sum_ey, lo, hi)
-    th_ref = where(plate_units, rising_angle(Y_ref_plate + lk.y_min, *lk.dims),
-                   clip(th_pref + Kpy * e_y + Kiy * sum_ey, th_lo, th_hi))
+    th_ref = clip(th_pref + Kpy * e_y + Kiy * sum_ey, th_lo, th_hi)
+    if plate_units is not False:  # (one run in crank units needs no inverse of Eq. 1)
+        th_ref = where(plate_units, rising_angle(Y_ref_plate + lk.y_min, *lk.dims), th_ref)
     y_ref, dY = plate_state(th_ref, 1.0, *lk.dims)
     return e_y, sum_ey, th_ref, where(plate_units, Y_ref_plate, y_ref - lk.y_min), dY
 

@@ -332,7 +332,8 @@ class _Run:
         self.dims, self.y_min, self.top = lk.dims, lk.y_min, lk.stroke + 1e-9
         self.ts, self.a, self.alpha, self.u_max = motor.ts, motor.a, motor.alpha, motor.u_max
         Ad, Bd = motor.discrete
-        self.step = tuple(float(v) for v in (*Ad.ravel(), *Bd))  # A00, A01, A10, A11, B0, B1
+        self.A01, self.A11, self.B0, self.B1 = (float(v) for v in (Ad[0, 1], Ad[1, 1], *Bd))  # Ad = [[1, A01], [0, A11]]
+        self.g = s.ball.g
         self.rng = np.random.default_rng(s.seed) if s.mic_jitter > 0 or s.pot_noise > 0 else None
         self.open_control = s.controller == "open"
         self.controller1 = next_targets if controller1 is None else controller1
@@ -445,7 +446,7 @@ class _Run:
         """Every sample: the held input, the motor step, and the hits where the ball can be hit."""
         ts, n = self.ts, int(round(self.s.duration / self.ts))
         self.times = np.arange(n) * ts  # the sample instants
-        _, A01, _, A11, B0, B1 = self.step  # Ad = [[1, A01], [0, A11]] (zoh_matrices)
+        A01, A11, B0, B1 = self.A01, self.A11, self.B0, self.B1
         TH, OM, U = [], [], []
         add_th, add_om, th, om, k = TH.append, OM.append, self.th, self.om, 0
         while k < n and not self.code:
@@ -512,16 +513,16 @@ class _Run:
     def _clear(self, t0: float, te: float, u: float, lo: float) -> bool:
         """No hit in ``[lo, te]``: the ball (concave) is above a line the plate stays under at both ends, the
         line from where the flight left the plate (or the first sample checked in a row) at slope_max |omega|."""
-        om, (_, _, _, A11, _, B1) = self.om, self.step
-        w = self.slope_max * max(abs(om), abs(A11 * om + B1 * u))
+        om, tb, hb, vb = self.om, self.tb, self.hb, self.vb
+        w = self.slope_max * max(abs(om), abs(self.A11 * om + self.B1 * u))
         if self.t_last_hit >= t0:
-            self.line = self.tb, self.hb
+            self.line = tb, hb
         elif t0 - self.t_checked < 0.5 * self.ts:  # the sample after the last one checked
             w = max(w, self.w_line)
         else:
             self.line = t0, plate_height(self.th, *self.dims) - self.y_min
         self.t_checked, self.w_line, (t_ref, y_ref) = te, w, self.line
-        tb, hb, vb, g = self.tb, self.hb, self.vb, self.ball.g
+        g = self.g
         low = min(flight(hb, vb, lo - tb, g)[0] - w * (lo - t_ref), flight(hb, vb, te - tb, g)[0] - w * (te - t_ref))
         return low - y_ref > 1e-12
 
@@ -606,7 +607,7 @@ class _Run:
                 self._lose(tc, LostReason.BAD_TARGETS)
                 return nan3
             out.update(k=state.k, t_last=state.t_last, y_last=state.y_last, sum_eT=state.sum_eT, sum_ey=state.sum_ey)
-        self.c1state = tuple(out[name] for name in _STATE_FIELDS)
+        self.c1state = out["k"], out["t_last"], out["y_last"], out["sum_eT"], out["sum_ey"]
         if out["t_hit"] <= te + self.ts:
             self._lose(tc, LostReason.EARLY)
         elif self.own_ctrl2 is None:
