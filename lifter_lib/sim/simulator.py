@@ -360,7 +360,7 @@ class _Run:
         self._fly(0.0, float(s.release_height), 0.0)
 
     def _fly(self, t: float, h: float, v: float) -> None:
-        """A free flight starts at ``t``; it is above the stroke from ``t_up`` to ``t_down``."""
+        """A free flight starts at ``t``; it is above the stroke from ``t_up`` to ``t_down`` (out of reach)."""
         self.tb, self.hb, self.vb = t, h, v
         up, down = self.ball.above(h, v, self.top)
         self.t_up, self.t_down = t + up, t + down
@@ -452,6 +452,8 @@ class _Run:
         while k < n and not self.code:
             self._k = k
             inputs = self._inputs(k, th, om, n - k)
+            if self.bound and self.t_last_hit >= (k - 1) * ts:  # a hit in the sample before
+                self._rising(k, om, inputs)
             j, m = 0, len(inputs)
             while j < m and not (self.code or self.new_plan):
                 i = self._above(k + j, k + m) - k  # before it, the ball is above the stroke: the motor's step only
@@ -481,6 +483,18 @@ class _Run:
         while i < i_end and i * ts + ts < t_down:
             i += 1
         return i
+
+    def _rising(self, k: int, om: float, inputs: list) -> None:
+        """After a hit, no hit until the ball is above the stroke (``t_up``) if it stays above a line from the
+        hit point at slope_max |omega| (|omega| grows by at most B1 |u| a sample): ball minus line is concave
+        and 0 at the hit, so above 0 up to its second zero. ``_above`` then skips to ``t_down``."""
+        ts, tb = self.ts, self.tb
+        n = math.ceil((self.t_up - k * ts) / ts) if math.isfinite(self.t_up) else 0  # samples until t_up
+        if self.t_last_hit != tb or not 0 < n <= len(inputs):
+            return
+        w = self.slope_max * (max(abs(self.om), abs(om)) + n * self.B1 * max(map(abs, inputs[:n])))
+        if 2.0 * (self.vb - w) / self.g > self.t_up - tb:
+            self.t_up = tb  # out of reach from the hit on
 
     def _sample(self, t0: float, te: float, u: float) -> None:
         """Every hit in the sample ``[t0, te]``, in order."""
