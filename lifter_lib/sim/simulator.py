@@ -22,6 +22,7 @@ from ..control.controller1 import (
     Failure,
     HitImpossible,
     Measurement,
+    _hit_targets,
     next_targets,
 )
 from ..control.min_energy import HOLDS
@@ -331,7 +332,8 @@ class _Run:
         self.dims, self.y_min, self.top = lk.dims, lk.y_min, lk.stroke + 1e-9
         self.ts, self.a, self.alpha, self.u_max = motor.ts, motor.a, motor.alpha, motor.u_max
         Ad, Bd = motor.discrete
-        self.step = tuple(float(v) for v in (*Ad.ravel(), *Bd))  # A00, A01, A10, A11, B0, B1
+        self.A01, self.A11, self.B0, self.B1 = (float(v) for v in (Ad[0, 1], Ad[1, 1], *Bd))  # Ad = [[1, A01], [0, A11]]
+        self.g = s.ball.g
         self.rng = np.random.default_rng(s.seed) if s.mic_jitter > 0 or s.pot_noise > 0 else None
         self.open_control = s.controller == "open"
         self.controller1 = next_targets if controller1 is None else controller1
@@ -345,7 +347,8 @@ class _Run:
         self.bound = plate is flight is hit_finder is None and not s.ball.drag  # the library's own parts
         self.slope_max = lk.L1 / math.sqrt(1.0 - ((lk.L + lk.L1) / lk.L2) ** 2)  # >= |dY/dtheta| (Eq. 1, |c| <= (L+L1)/L2)
         self.gen = self.c2_target = None  # a controller2 of the user's: its generator, its next target
-        self.c1state = Controller1State.at_release(0.0, float(s.release_height))
+        at_release = Controller1State.at_release(0.0, float(s.release_height))  # kept as its fields
+        self.c1state = tuple(getattr(at_release, name) for name in _STATE_FIELDS)
         self.rows, self.segments = [], []  # the collision table (rows of _COLUMNS); every flight's (start, height, speed)
         self.rest_from = []  # times at which the ball came to rest on the plate (open control)
         self.code, self.lost_time, self.lost_text = LostReason.NONE, None, ""
@@ -357,7 +360,7 @@ class _Run:
         self._fly(0.0, float(s.release_height), 0.0)
 
     def _fly(self, t: float, h: float, v: float) -> None:
-        """A free flight starts at ``t``; it is above the stroke from ``t_up`` to ``t_down``."""
+        """A free flight starts at ``t``; it is above the stroke from ``t_up`` to ``t_down`` (out of reach)."""
         self.tb, self.hb, self.vb = t, h, v
         up, down = self.ball.above(h, v, self.top)
         self.t_up, self.t_down = t + up, t + down
@@ -443,12 +446,14 @@ class _Run:
         """Every sample: the held input, the motor step, and the hits where the ball can be hit."""
         ts, n = self.ts, int(round(self.s.duration / self.ts))
         self.times = np.arange(n) * ts  # the sample instants
-        _, A01, _, A11, B0, B1 = self.step  # Ad = [[1, A01], [0, A11]] (zoh_matrices)
+        A01, A11, B0, B1 = self.A01, self.A11, self.B0, self.B1
         TH, OM, U = [], [], []
         add_th, add_om, th, om, k = TH.append, OM.append, self.th, self.om, 0
         while k < n and not self.code:
             self._k = k
             inputs = self._inputs(k, th, om, n - k)
+            if self.bound and self.t_last_hit >= (k - 1) * ts:  # a hit in the sample before
+                self._rising(k, om, inputs)
             j, m = 0, len(inputs)
             while j < m and not (self.code or self.new_plan):
                 i = self._above(k + j, k + m) - k  # before it, the ball is above the stroke: the motor's step only
@@ -478,6 +483,18 @@ class _Run:
         while i < i_end and i * ts + ts < t_down:
             i += 1
         return i
+
+    def _rising(self, k: int, om: float, inputs: list) -> None:
+        """After a hit, no hit until the ball is above the stroke (``t_up``) if it stays above a line from the
+        hit point at slope_max |omega| (|omega| grows by at most B1 |u| a sample): ball minus line is concave
+        and 0 at the hit, so above 0 up to its second zero. ``_above`` then skips to ``t_down``."""
+        ts, tb = self.ts, self.tb
+        n = math.ceil((self.t_up - k * ts) / ts) if math.isfinite(self.t_up) else 0  # samples until t_up
+        if self.t_last_hit != tb or not 0 < n <= len(inputs):
+            return
+        w = self.slope_max * (max(abs(self.om), abs(om)) + n * self.B1 * max(map(abs, inputs[:n])))
+        if 2.0 * (self.vb - w) / self.g > self.t_up - tb:
+            self.t_up = tb  # out of reach from the hit on
 
     def _sample(self, t0: float, te: float, u: float) -> None:
         """Every hit in the sample ``[t0, te]``, in order."""
@@ -510,16 +527,16 @@ class _Run:
     def _clear(self, t0: float, te: float, u: float, lo: float) -> bool:
         """No hit in ``[lo, te]``: the ball (concave) is above a line the plate stays under at both ends, the
         line from where the flight left the plate (or the first sample checked in a row) at slope_max |omega|."""
-        om, (_, _, _, A11, _, B1) = self.om, self.step
-        w = self.slope_max * max(abs(om), abs(A11 * om + B1 * u))
+        om, tb, hb, vb = self.om, self.tb, self.hb, self.vb
+        w = self.slope_max * max(abs(om), abs(self.A11 * om + self.B1 * u))
         if self.t_last_hit >= t0:
-            self.line = self.tb, self.hb
+            self.line = tb, hb
         elif t0 - self.t_checked < 0.5 * self.ts:  # the sample after the last one checked
             w = max(w, self.w_line)
         else:
             self.line = t0, plate_height(self.th, *self.dims) - self.y_min
         self.t_checked, self.w_line, (t_ref, y_ref) = te, w, self.line
-        tb, hb, vb, g = self.tb, self.hb, self.vb, self.ball.g
+        g = self.g
         low = min(flight(hb, vb, lo - tb, g)[0] - w * (lo - t_ref), flight(hb, vb, te - tb, g)[0] - w * (te - t_ref))
         return low - y_ref > 1e-12
 
@@ -576,14 +593,17 @@ class _Run:
         elif outcome:
             self._lose(tc, outcome)
         elif not self.open_control:
-            pred, yref, vref = self._controller1(tc, te, Measurement(tm, ym, vpl, thc, omc, Hr))
+            pred, yref, vref = self._controller1(tc, te, (tm, ym, vpl, thc, omc, Hr))
         self.rows.append([tc, tm, yc, vpl, vin, vout, pred, math.nan, apex, tc + t_apex, Hr, yref, vref])
 
-    def _controller1(self, tc: float, te: float, meas: Measurement):
-        """Controller 1's targets start Controller 2's next plan (from the next sample)."""
-        nan3 = math.nan, math.nan, math.nan
+    def _controller1(self, tc: float, te: float, meas: tuple):
+        """Controller 1's targets from the Measurement's fields ``meas`` start Controller 2's next plan (from
+        the next sample). The library's own runs on floats, without the records."""
+        nan3, own = (math.nan, math.nan, math.nan), self.controller1 is not next_targets
+        if own:  # the user's gets the records (a record it cannot take is an error, not a refusal)
+            state, meas = Controller1State(*self.c1state), Measurement(*meas)
         try:
-            out = self.controller1(self.c1state, meas, self.s.c1)
+            out = self.controller1(state, meas, self.s.c1) if own else _hit_targets(*self.c1state, *meas, self.s.c1)
         except HitImpossible as exc:
             self._lose(tc, LostReason.NO_ROOT if exc.failure == Failure.NO_ROOT else LostReason.NOT_AFTER, str(exc))
             return nan3
@@ -591,25 +611,25 @@ class _Run:
             self._lose(tc, LostReason.BAD_TARGETS, f"Controller 1 refused the hit: {exc}")
             return nan3
         except Exception as exc:  # noqa: BLE001 - a user's Controller 1 failed: an error, not a refusal
-            if self.controller1 is next_targets:
+            if not own:
                 raise
             raise LifterError(f"controller1 raised {type(exc).__name__}: {exc}"[:200]) from None
-        if self.controller1 is next_targets:  # finite floats (it raises otherwise)
-            tg, state = out
-        else:
+        if own:
             tg, state = _targets_of(out)
-            if not all(math.isfinite(float(getattr(tg, name))) for name in _TARGET_FIELDS):
+            out = {name: float(getattr(tg, name)) for name in _TARGET_FIELDS}
+            if not all(map(math.isfinite, out.values())):
                 self._lose(tc, LostReason.BAD_TARGETS)
                 return nan3
-        self.c1state = state
-        if tg.t_hit <= te + self.ts:
+            out.update(k=state.k, t_last=state.t_last, y_last=state.y_last, sum_eT=state.sum_eT, sum_ey=state.sum_ey)
+        self.c1state = out["k"], out["t_last"], out["y_last"], out["sum_eT"], out["sum_ey"]
+        if out["t_hit"] <= te + self.ts:
             self._lose(tc, LostReason.EARLY)
         elif self.own_ctrl2 is None:
-            self.ctrl2.start(te, (self.th, self.om), float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+            self.ctrl2.start(te, (self.th, self.om), out["M_ref"], out["Vm_ref"], out["t_hit"])
         else:  # the generator starts at the next sample, from the state measured there
-            self.c2_target = (te, float(tg.M_ref), float(tg.Vm_ref), float(tg.t_hit))
+            self.c2_target = (te, out["M_ref"], out["Vm_ref"], out["t_hit"])
         self.new_plan = True  # (a lost run ends all the same)
-        return float(tg.t_hit), float(tg.Y_ref), float(tg.V_ref)
+        return out["t_hit"], out["Y_ref"], out["V_ref"]
 
     def _own_plate_trace(self, TH: np.ndarray) -> np.ndarray:
         """The user's plate height at every sample: one call on the whole array when their function
@@ -638,6 +658,7 @@ class _Run:
 
 
 _TARGET_FIELDS = ("t_hit", "Y_ref", "V_ref", "M_ref", "Vm_ref")
+_STATE_FIELDS = tuple(f.name for f in fields(Controller1State))
 
 
 def _what(value) -> str:
