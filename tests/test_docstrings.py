@@ -27,6 +27,7 @@ import pkgutil
 import re
 import textwrap
 from functools import cached_property
+from pathlib import Path
 
 import pytest
 
@@ -243,6 +244,8 @@ def test_the_public_api_is_small():
     assert "lifter_lib.control.min_energy.coefficients" in PUBLIC
     assert "lifter_lib.machine.linkage.plate_motion" in PUBLIC
     assert len(public_names()) <= 100, len(public_names())
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    assert f"({len(public_names())} in all" in readme, "README.md gives another count of public names"
 
 
 def test_every_package_and_top_level_module_declares_its_public_names():
