@@ -11,7 +11,9 @@ slider N - 1 more times (default N = 8, alternating directions). Each move is ti
 page, from the key press on the slider to the decoded new figure. A view's ``median_ms`` and
 ``latency_ms`` (slowest move) are over all its timed moves; the budgets are 100 ms and 200 ms.
 
-Baselines, measured on the same server in the same run (notebooks the test writes):
+Baselines, measured on the same server in the same run (notebooks the test writes), once before
+the chapters and once after them (the machine's load drifts during a run); each baseline's median
+and slowest move are over the moves of both runs:
 
 * ``baseline``: a one-line plot through the course's own pipeline (:class:`lifter_lib.widgets.LiveApp`),
   the floor under every view; each view's ``ratio_to_baseline`` is its median over this one's;
@@ -34,6 +36,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -59,6 +62,17 @@ def run_browser_test(moves: int, quick: bool, chapters: list[str], summary: Path
     return subprocess.run(cmd, cwd=REPO, env=env, stdout=sys.stderr, check=False).returncode
 
 
+def _merged(runs: list[dict]) -> dict:
+    """One baseline view timed in several runs: its first run's record, with the median and the
+    slowest move over the moves of all runs, and each run's median (``run_medians_ms``)."""
+    if not runs:
+        return {}
+    moves = [ms for v in runs for ms in v["moves_ms"]]
+    first = {k: v for k, v in runs[0].items() if not k.endswith("ratio_to_budget")}
+    return {**first, "moves": len(moves), "moves_ms": moves, "median_ms": round(statistics.median(moves), 1),
+            "latency_ms": max(moves), "run_medians_ms": [v["median_ms"] for v in runs]}
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--moves", type=int, default=8, help="timed moves of each view's first slider (default 8)")
@@ -73,9 +87,12 @@ def main(argv: list[str]) -> int:
     out = json.loads(summary.read_text())
     views = out.pop("views")
     out["views"] = [v for v in views if v["notebook"] not in (FIXTURE, BASELINE)]
-    extra = {v["cell"]: v for v in views if v["notebook"] == BASELINE}
-    out["baseline"] = {"what": "one-line plot through LiveApp", **extra.get(2, {})}
-    out["transports"] = {BASELINE_CELLS[c]: v for c, v in extra.items() if c != 2}
+    extra = {}  # the baselines run before the chapters and again after them: each view's moves of both runs
+    for v in views:
+        if v["notebook"] == BASELINE:
+            extra.setdefault(v["cell"], []).append(v)
+    out["baseline"] = {"what": "one-line plot through LiveApp", **_merged(extra.get(2, []))}
+    out["transports"] = {BASELINE_CELLS[c]: _merged(v) for c, v in extra.items() if c != 2}
     interact = [v for v in views if v["notebook"] == FIXTURE]
     out["interact"] = {"what": "small figure through ipywidgets.interact and plt.show", **interact[0]} if interact else None
     timed = [v for v in out["views"] if v["moves"]]
@@ -90,8 +107,9 @@ def main(argv: list[str]) -> int:
     rows += [(f"baseline: {k}", v) for k, v in [("LiveApp one line", out["baseline"]), *out["transports"].items(),
                                                ("interact", out["interact"] or {})]]
     for label, v in rows:
+        runs = f" (runs: {v['run_medians_ms']} ms)" if len(v.get("run_medians_ms", [])) > 1 else ""
         print(f"{label:42s} median {v.get('median_ms')} ms, worst {v.get('latency_ms')} ms "
-              f"over {v.get('moves')} moves", file=sys.stderr)
+              f"over {v.get('moves')} moves{runs}", file=sys.stderr)
     print(json.dumps(out))
     return code
 

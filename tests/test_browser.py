@@ -51,52 +51,10 @@ def lab(worker_lab):
         pytest.skip(f"browser test skipped: {why}")
     before = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
     yield worker_lab
+    if worker_lab.moves > 1 and any(r.notebook == BASELINE for r in worker_lab.results):
+        _run_baseline(worker_lab)  # the bench's baseline again, after the chapters (same run, later load)
     after = sorted(p.name for p in NOTEBOOKS.iterdir()) if NOTEBOOKS.is_dir() else []
     assert after == before, "the browser test wrote into the repository's notebooks/ folder"
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
-    res = lab.driver.run_chapter(name)
-    lab.results.append(res)
-    _assert_ran_and_redrew(res)
-
-
-def _assert_ran_and_redrew(res) -> None:
-    """No cell shows an error or a dialog, and every slider of every view redrew its figure."""
-    name = res.notebook
-    assert not res.errors, f"{name}: cells show errors: {res.errors}"
-    assert res.dialogs == [], f"{name}: unexpected dialogs or news prompt: {res.dialogs}"
-    assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
-    assert all(v.has_figure for v in res.views), f"{name}: a slider view shows no figure"
-    unchanged = [f"cell {v.cell}: {v.inert}" for v in res.views if not v.changed]
-    assert not unchanged, f"{name}: sliders that did not redraw their figure: {unchanged}"
-    for v in res.views:
-        for sl in v.sliders:
-            print(f"{name} cell {v.cell} slider {sl.label!r} {sl.value_before} -> {sl.value_after}"
-                  f" ({sl.steps} step(s)): figure redrawn after {sl.latencies_ms} ms")
-
-
-def test_fixture_chapter_with_an_unknown_kernel_runs_once_the_dialog_is_answered(lab):
-    """The fixture chapter, its kernelspec naming no installed kernel (by name or language):
-    JupyterLab asks which kernel to use, the driver answers Python 3, and the chapter runs and
-    redraws its one view."""
-    import nbformat
-
-    driver = lab.driver
-    nb = nbformat.read(fixture_chapter(driver.server.work), as_version=4)
-    nb.metadata["kernelspec"] = {"name": "no-such-kernel", "display_name": "No such kernel",
-                                 "language": "no-such-language"}
-    nb.metadata.pop("language_info", None)
-    nbformat.write(nb, driver.server.root / FIXTURE_NAME)
-    res = driver.run_chapter(FIXTURE_NAME)
-    lab.results.append(res)
-    assert any("kernel" in d.lower() for d in res.dialogs), res.dialogs
-    assert not res.errors, res.errors
-    assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
-    (view,) = res.views
-    assert view.has_figure and view.changed, view.inert
-    assert view.sliders[0].value_after != view.sliders[0].value_before
 
 
 # ----- the baselines of bench/browser.py ------------------------------------------------------
@@ -111,7 +69,7 @@ from lifter_lib.widgets import LiveApp, slider
 
 PNGS = []
 for speed in (19.0, 20.0, 21.0):
-    v = RunView(new_figure((9, 8)), "open")
+    v = RunView(new_figure((9, 6)), "open")
     v.update(simulate(preset("open-loop", crank_speed=speed)))
     PNGS.append(LiveFigure(v).png())
 
@@ -160,8 +118,8 @@ _display_view()''',
 }
 
 
-def test_baseline_views_redraw(lab):
-    """The baselines bench/browser.py compares every view with (cell N + 2 is view N)."""
+def _run_baseline(lab):
+    """Write the baselines' notebook (cell N + 2 is view N) and run it."""
     import nbformat
 
     v4 = nbformat.v4
@@ -171,8 +129,59 @@ def test_baseline_views_redraw(lab):
         lab.server.root / BASELINE)
     res = lab.driver.run_chapter(BASELINE)
     lab.results.append(res)
+    return res
+
+
+def test_baseline_views_redraw(lab):
+    """The baselines bench/browser.py compares every view with. They run first; for the bench
+    (more than one timed move per view) the ``lab`` fixture runs them again after the chapters."""
+    res = _run_baseline(lab)
     _assert_ran_and_redrew(res)
     assert len(res.views) == len(BASELINE_VIEWS)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_chapter_runs_in_jupyterlab_and_sliders_redraw(lab, name):
+    res = lab.driver.run_chapter(name)
+    lab.results.append(res)
+    _assert_ran_and_redrew(res)
+
+
+def _assert_ran_and_redrew(res) -> None:
+    """No cell shows an error or a dialog, and every slider of every view redrew its figure."""
+    name = res.notebook
+    assert not res.errors, f"{name}: cells show errors: {res.errors}"
+    assert res.dialogs == [], f"{name}: unexpected dialogs or news prompt: {res.dialogs}"
+    assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
+    assert all(v.has_figure for v in res.views), f"{name}: a slider view shows no figure"
+    unchanged = [f"cell {v.cell}: {v.inert}" for v in res.views if not v.changed]
+    assert not unchanged, f"{name}: sliders that did not redraw their figure: {unchanged}"
+    for v in res.views:
+        for sl in v.sliders:
+            print(f"{name} cell {v.cell} slider {sl.label!r} {sl.value_before} -> {sl.value_after}"
+                  f" ({sl.steps} step(s)): figure redrawn after {sl.latencies_ms} ms")
+
+
+def test_fixture_chapter_with_an_unknown_kernel_runs_once_the_dialog_is_answered(lab):
+    """The fixture chapter, its kernelspec naming no installed kernel (by name or language):
+    JupyterLab asks which kernel to use, the driver answers Python 3, and the chapter runs and
+    redraws its one view."""
+    import nbformat
+
+    driver = lab.driver
+    nb = nbformat.read(fixture_chapter(driver.server.work), as_version=4)
+    nb.metadata["kernelspec"] = {"name": "no-such-kernel", "display_name": "No such kernel",
+                                 "language": "no-such-language"}
+    nb.metadata.pop("language_info", None)
+    nbformat.write(nb, driver.server.root / FIXTURE_NAME)
+    res = driver.run_chapter(FIXTURE_NAME)
+    lab.results.append(res)
+    assert any("kernel" in d.lower() for d in res.dialogs), res.dialogs
+    assert not res.errors, res.errors
+    assert res.screenshots and all(os.path.getsize(s) > 10_000 for s in res.screenshots)
+    (view,) = res.views
+    assert view.has_figure and view.changed, view.inert
+    assert view.sliders[0].value_after != view.sliders[0].value_before
 
 
 # ----- the record button ---------------------------------------------------------------------
