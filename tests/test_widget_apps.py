@@ -204,12 +204,12 @@ def test_png_strips_reused_only_where_the_pixels_did_not_change():
     for changed_row in (None, 20, 40):
         if changed_row is not None:
             rgba[changed_row, 3] ^= 1
-        before = {i: part for i, (_, part) in strips.items()}
+        before = {i: part for i, (_, part, _) in strips.items()}
         png = png_of(rgba, strips)
         rows = np.frombuffer(zlib.decompress(idat(png)), np.uint8).reshape(41, 1 + 4 * 9)  # Adler-32 checked
         assert np.array_equal(rows[:, 1:].reshape(rgba.shape), rgba) and not rows[:, 0].any()
         assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), rgba)
-        again = {i for i, (_, part) in strips.items() if part is before.get(i)}
+        again = {i for i, (_, part, _) in strips.items() if part is before.get(i)}
         assert again == ({0, 16, 32} - {16 * (changed_row // 16)} if changed_row is not None else set())
     assert png_of(rgba) == png  # without a cache: the same bytes
 
@@ -265,7 +265,7 @@ def test_live_figure_keeps_the_unchanged_first_artists_and_draws_the_same_pixels
         states.append((th, L2))
         assert not any(a.stale for a in view.dynamic)
         assert new_rod or live._layer[0] == curves, (th, L2)  # a new angle alone: the curves are not drawn
-        fresh = LiveFigure(MechanismView(new_figure((10, 4.2))))  # live: the caption is not drawn
+        fresh = LiveFigure(MechanismView(new_figure(live.fig.get_size_inches())))  # live: no caption drawn
         for state in states:
             fresh.view.update(_mechanism_state(*state))
         assert np.array_equal(fresh.render(), live.render()), (th, L2)

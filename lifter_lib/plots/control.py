@@ -97,7 +97,7 @@ class RunsView(View):
         self.on_top(self.axes[0].legend(loc="upper right", fontsize=8))
         self.axes[-1].set_xlabel("time t [s]")
         h = fig.get_figheight()
-        _layout(fig, left=0.13, bottom=0.3 / h + 0.05, top=1 - 0.55 / h, hspace=0.25)
+        _layout(fig, left=0.13, bottom=0.3 / h + 0.05, top=1 - 0.2 / h, hspace=0.25)
 
     def update(self, result):
         runs, title = result if isinstance(result, tuple) else (result, "")

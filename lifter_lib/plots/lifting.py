@@ -80,23 +80,26 @@ class RunView(View):
         super().__init__(fig)
         self.c1 = controller == "controller1"
         self.axes = ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
-        self.ball = self.track(ax1.plot([], [], lw=1.0, label="ball")[0])
-        self.plate = self.track(ax1.plot([], [], lw=1.0, label="plate")[0])
+        self.ball = ax1.plot([], [], lw=1.0, label="ball")[0]
+        self.plate = ax1.plot([], [], lw=1.0, label="plate")[0]
         self.lost = self.track(ax1.axvline(0.0, color="r", lw=0.8, label="_lost", visible=False))
-        self.peaks = self.track(ax2.plot([], [], "o-", ms=3, lw=0.8, label="apex of each bounce")[0])
-        self.hits = self.track(ax3.plot([], [], "o-", ms=3, lw=0.8, label="hit height $Y_p$")[0])
-        self.hr = []
-        if self.c1:
+        self.peaks = ax2.plot([], [], "o-", ms=3, lw=0.8, label="apex of each bounce")[0]
+        self.hits = ax3.plot([], [], "o-", ms=3, lw=0.8, label="hit height $Y_p$")[0]
+        self.hr, later = [], [self.ball, self.plate, self.peaks, self.hits]
+        if self.c1:  # Hr and Y_pref, which most moves leave alone, are drawn first (LiveFigure keeps them)
             self.hr = [self.track(ax.plot([], [], "k--", lw=0.8, label="$H_r$")[0]) for ax in (ax1, ax2)]
             self.ypref = self.track(ax3.axhline(0.0, color="k", ls="--", lw=0.8, label="$Y_{pref}$"))
-            self.yref = self.track(ax3.plot([], [], "x", ms=4, label="target $Y_{ref}$")[0])
+            self.yref = ax3.plot([], [], "x", ms=4, label="target $Y_{ref}$")[0]
+            later.append(self.yref)
+        self.track(*later)
         ax1.set_ylabel("height above the plate's\nlowest point [m]")
         ax2.set_ylabel("peak height [m]")
         ax3.set_ylabel("plate height at the hit [mm]")
         ax3.set_xlabel("time [s]")
         for ax, loc in ((ax1, "upper right"), (ax2, "lower right"), (ax3, "lower right")):
             self.on_top(ax.legend(loc=loc, fontsize=8))
-        _layout(fig, left=0.11, bottom=0.07, top=0.97, hspace=0.15)
+        h = fig.get_figheight()  # [inch]: the margins hold the labels at any height
+        _layout(fig, left=0.11, bottom=0.56 / h, top=1 - 0.24 / h, hspace=0.15)
 
     def update(self, result):
         r, title = result if isinstance(result, tuple) else (result, None)
@@ -110,15 +113,15 @@ class RunView(View):
         self.plate.set_data(r.t, r.plate_height)
         self.lost.set_visible(r.status == "lost")
         if r.status == "lost":
-            self.lost.set_xdata([r.lost_time, r.lost_time])
+            self.set_data(self.lost, [r.lost_time] * 2, [0, 1])
         self.peaks.set_data(c.apex_time, c.apex)
         self.hits.set_data(c.time, c.hit_height * 1e3)
         heights, peaks, hits = [ball, r.plate_height], [c.apex], [c.hit_height * 1e3]
         if self.c1:
             steps = _hr_steps(r)
             for line in self.hr:
-                line.set_data(*steps)
-            self.ypref.set_ydata([s.c1.Ypref * 1e3] * 2)
+                self.set_data(line, *steps)
+            self.set_data(self.ypref, [0, 1], [s.c1.Ypref * 1e3] * 2)
             ok = ~np.isnan(c.Y_ref)
             self.yref.set_data(c.actual_next_time[ok], c.Y_ref[ok] * 1e3)
             heights.append(steps[1])

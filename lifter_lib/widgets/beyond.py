@@ -68,6 +68,6 @@ def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp
     def compute(**v):
         return _gains_result(**v, duration=duration, simulate=simulate, analyse=analyse)
 
-    return LiveApp(compute, GainsView(new_figure((11, 4))), controls,
+    return LiveApp(compute, GainsView(new_figure((10, 3.6))), controls,
                    rows=[["Kp", "Ki", "Kpy"], ["Kiy", "e_real", "gain_units"]],
                    failure="Cannot simulate", user_code={"simulate": simulate, "analyse": analyse})

@@ -96,7 +96,7 @@ def rhc_app(scenario=None, *, loop=None, open_loop=None) -> LiveApp:
     def compute(**v):
         return rhc_runs(**v, y0_pi=sc.y0_pi, v0_pi=sc.v0_pi, pi=sc.pi, loop=loop, open_loop=open_loop)
 
-    view = RunsView(new_figure((7, 7.2)), ["classical (open loop)", "RH control"])
+    view = RunsView(new_figure((7, 6.2)), ["classical (open loop)", "RH control"])
     return LiveApp(compute, view, controls, user_code=user)
 
 
@@ -121,7 +121,7 @@ def division_app(*, loop=None) -> LiveApp:
                             style=STYLE),
         "hold": _hold(),
     }
-    view = RunsView(new_figure((7, 5.2)), ["first N", "second N"], ("speed", "input"))
+    view = RunsView(new_figure((7, 4.4)), ["first N", "second N"], ("speed", "input"))
     return LiveApp(lambda **v: division_runs(**v, loop=loop), view, controls, user_code=user)
 
 
@@ -144,6 +144,6 @@ def open_loop_app(*, open_loop=None) -> LiveApp:
                               continuous_update=True, style=STYLE, layout=W.Layout(width="420px")),
         "T": slider(0.5, 0.1, 1.5, 0.05, "T, horizon [s]", continuous=True),
     }
-    view = RunsView(new_figure((7, 7.2)), ["plant α = 0 (the model)", "plant with the slider's α"])
+    view = RunsView(new_figure((7, 6.2)), ["plant α = 0 (the model)", "plant with the slider's α"])
     return LiveApp(lambda **v: open_loop_runs(**v, open_loop=open_loop), view, controls, user_code=user)
 

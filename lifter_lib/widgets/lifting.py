@@ -55,7 +55,7 @@ def lifting_app(base="fig11", *, simulate=None) -> LiveApp:
     def compute(**v):
         return returned(simulate(_lifting_setup(base, duration=s.duration, **v)), SimResult, "simulate", simulate)
 
-    return LiveApp(compute, RunView(new_figure((9, 8)), "controller1"), controls,
+    return LiveApp(compute, RunView(new_figure((9, 6)), "controller1"), controls,
                    failure="Cannot simulate", user_code=user)
 
 
@@ -83,6 +83,6 @@ def open_control_app(*, simulate=None) -> LiveApp:
                                      duration=duration)), SimResult, "simulate", simulate)
         return r, f"constant crank speed {crank_speed:g} rad/s: {r.status}, {len(r.collisions)} hits"
 
-    return LiveApp(compute, RunView(new_figure((9, 8)), "open"), controls, failure="Cannot simulate",
+    return LiveApp(compute, RunView(new_figure((9, 6)), "open"), controls, failure="Cannot simulate",
                    user_code=user)
 

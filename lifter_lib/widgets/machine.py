@@ -57,6 +57,6 @@ def mechanism_app(linkage: Linkage | None = None, *, height=None) -> LiveApp:
         "L2": slider(base.L2, 0.10, 0.40, 0.005, "rod L2 [m]", fmt=".3f", width="360px"),
     }
     return LiveApp(lambda theta_deg, L2: _mechanism_state(theta_deg, L2, base, height),
-                   MechanismView(new_figure((10, 4.2))), controls, rows=[["theta_deg", "L2"]],
+                   MechanismView(new_figure((9, 3.8))), controls, rows=[["theta_deg", "L2"]],
                    failure="Cannot draw", user_code={"height": height})
 
