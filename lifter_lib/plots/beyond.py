@@ -159,11 +159,11 @@ class GainsView(View):
         self.ax_e, self.ax_a = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 2.2]})
         ae, aa = self.ax_e, self.ax_a
         _unit_circle(ae)
-        self.eig = self.track(ae.plot([], [], "x", ms=9, mew=2, color="C0",
-                                      label="bounce map (ideal Controller 2)")[0])
+        self.eig = ae.plot([], [], "x", ms=9, mew=2, color="C0", label="bounce map (ideal Controller 2)")[0]
         self.on_top(ae.legend(loc="lower left", fontsize=7))
-        self.apex = self.track(aa.plot([], [], ".-", ms=4, lw=0.8, label="simulated")[0])
-        self.hr = self.track(aa.step([], [], where="post", color="k", ls="--", lw=1, label="Hr")[0])
+        self.apex = aa.plot([], [], ".-", ms=4, lw=0.8, label="simulated")[0]
+        self.hr = aa.step([], [], where="post", color="k", ls="--", lw=1, label="Hr")[0]
+        self.track(self.hr, self.eig, self.apex)  # Hr first: the gains leave it alone (LiveFigure keeps it)
         aa.set_xlabel("time [s]")
         aa.set_ylabel("apex [mm]")
         self.on_top(aa.legend(fontsize=8, loc="lower right"))
@@ -181,7 +181,7 @@ class GainsView(View):
         for which in ("x", "y"):
             self.fit(self.ax_e, which, [-lim, lim], margin=0.0, shrink=0.8)
         t_hr, h_hr = result["hr"]
-        self.hr.set_data(t_hr, 1e3 * np.asarray(h_hr))
+        self.set_data(self.hr, t_hr, 1e3 * np.asarray(h_hr))
         self.apex.set_data(c.apex_time, 1e3 * c.apex)
         self.fit(self.ax_a, "x", [0.0, t_hr[-1]], margin=0.0)
         self.fit(self.ax_a, "y", 1e3 * c.apex, 1e3 * np.asarray(h_hr))

@@ -74,16 +74,16 @@ class RunsView(View):
             row = []
             for ax, q in zip(self.axes, self.quantities, strict=True):
                 if q == "input":
-                    row.append(self.track(ax.stairs([0.0], [0.0, 1.0], color=f"C{j}", label=label,
-                                                    baseline=None)))
+                    row.append(ax.stairs([0.0], [0.0, 1.0], color=f"C{j}", label=label, baseline=None))
                 else:
-                    row.append(self.track(ax.plot([], [], color=f"C{j}", label=label)[0]))
+                    row.append(ax.plot([], [], color=f"C{j}", label=label)[0])
             self.curves.append(row)
             if show_replans:
                 last = self.axes[-1]
-                self.replans.append(self.track(last.vlines([], 0, 1, transform=last.get_xaxis_transform(),
-                                                           colors=f"C{j}", linestyles=":", lw=0.8,
-                                                           alpha=0.6)))
+                self.replans.append(last.vlines([], 0, 1, transform=last.get_xaxis_transform(),
+                                                colors=f"C{j}", linestyles=":", lw=0.8, alpha=0.6))
+        # the re-plans first: a move of alpha leaves them alone, and LiveFigure keeps them drawn
+        self.track(*self.replans, *[a for row in self.curves for a in row])
         self.targets = {}
         for ax, q in zip(self.axes, self.quantities, strict=True):
             if q == "speed":
@@ -113,8 +113,9 @@ class RunsView(View):
                     artist.set_data(run.t, y)
                     per_panel[q].append(y)
             if self.show_replans:
-                tr = np.asarray(run.replans)[1:] if len(run.replans) > 1 else []
-                self.replans[j].set_segments([[(t, 0.0), (t, 1.0)] for t in tr])
+                tr = np.asarray(run.replans)[1:] if len(run.replans) > 1 else np.empty(0)
+                if not np.array_equal([seg[0, 0] for seg in self.replans[j].get_segments()], tr):
+                    self.replans[j].set_segments([[(t, 0.0), (t, 1.0)] for t in tr])
         yT, vT, T = runs[0].target
         if "speed" in self.targets:
             self.targets["speed_line"].set_ydata([vT, vT])
