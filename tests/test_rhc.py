@@ -197,10 +197,10 @@ def test_inputs_up_to_the_next_update_equal_the_sample_by_sample_inputs():
     win = rhc.Controller2(N=4, a_model=sc.a, ts=sc.ts)
     for c in (one, win):
         c.start(0.0, sc.x0, sc.yT, sc.vT, sc.T)
-    x, buf, times = sc.x0.copy(), [], np.arange(120) * sc.ts
+    x, buf = sc.x0.copy(), []
     for k in range(120):  # past the target time: the "hold-speed" zeros too
         if not buf:
-            buf = win.inputs(times[k:], x)
+            buf = win.inputs(k, 120 - k, x)
         u = buf.pop(0)
         assert u == one.input(k * sc.ts, x)
         x = Ad @ x + Bd * u

@@ -76,7 +76,12 @@ def plan_energy(C1, C2, T, a=1.0):
 
 def held_input(C1, C2, a, t0, ts, hold: str = "mid"):
     """The voltage a zero-order hold applies over the sample ``[t0, t0 + ts]`` of the plan (Eq. 6)."""
-    return plan_input(C1, C2, t0 + 0.5 * ts if hold == "mid" else t0, a)
+    return plan_input(C1, C2, t0 + _hold_offset(ts, hold), a)
+
+
+def _hold_offset(ts: float, hold: str) -> float:
+    """Where in a sample of ``ts`` [s] the hold takes the plan's input: its middle ("mid") or its start."""
+    return 0.5 * ts if hold == "mid" else 0.0
 
 
 @dataclass(frozen=True)

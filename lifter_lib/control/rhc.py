@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import LifterError, require, require_choice, require_finite, require_positive
 from ..machine.motor import Motor
-from .min_energy import HOLDS, coefficients, held_input
+from .min_energy import HOLDS, _hold_offset, coefficients, held_input, plan_input
 
 _MAX_SAMPLES = 10_000_000  # the longest whole run of the motor, in samples
 _EPS = 1e-9
@@ -183,16 +183,21 @@ class Controller2:
         C1, C2, tp = self._plan
         return held_input(C1, C2, self.a_model, t - tp, self.ts, self.hold)
 
-    def inputs(self, times: np.ndarray, x) -> list[float]:
-        """The held inputs [V] of the sample instants ``times`` (increasing) up to the next update
-        instant (1 to ``len(times)`` values), for the state ``x`` measured at ``times[0]``."""
-        if not self._update(float(times[0]), x):
-            return [0.0] * len(times)
-        t0, _, _, tf, dh, n = self._target
-        t_next = tf if self._done >= n else min(tf, t0 + self._done * dh)
-        m = max(1, int(times.searchsorted(t_next - _EPS)))  # the instants before the next update
-        C1, C2, tp = self._plan
-        return held_input(C1, C2, self.a_model, times[:m] - tp, self.ts, self.hold).tolist()
+    def inputs(self, k: int, n: int, x) -> list[float]:
+        """The held inputs [V] of the samples ``k, k + 1, ...`` (instants ``k ts``) up to the next update
+        instant (1 to ``n`` values), for the state ``x`` measured at ``k ts`` (as :meth:`input`, on floats)."""
+        ts = self.ts
+        if not self._update(k * ts, x):
+            return [0.0] * n
+        t0, _, _, tf, dh, n_up = self._target
+        t_next = tf if self._done >= n_up else min(tf, t0 + self._done * dh)
+        end, k_end = t_next - _EPS, min(k + n, max(k + 1, math.ceil((t_next - _EPS) / ts)))
+        while k_end > k + 1 and (k_end - 1) * ts >= end:  # the samples k to k_end - 1 are those before the update
+            k_end -= 1
+        while k_end < k + n and k_end * ts < end:
+            k_end += 1
+        (C1, C2, tp), a, offset = self._plan, self.a_model, _hold_offset(ts, self.hold)
+        return [plan_input(C1, C2, i * ts - tp + offset, a) for i in range(k, k_end)]
 
 
 def controller2(t0, x0, yT, vT, t_final, *, N=4, a_model=1.0, ts=0.005, hold="mid"):
