@@ -191,8 +191,9 @@ class Controller2:
             return [0.0] * n
         t0, _, _, tf, dh, n_up = self._target
         t_next = tf if self._done >= n_up else min(tf, t0 + self._done * dh)
-        end, k_end = t_next - _EPS, min(k + n, max(k + 1, math.ceil((t_next - _EPS) / ts)))
-        while k_end > k + 1 and (k_end - 1) * ts >= end:  # the samples k to k_end - 1 are those before the update
+        end = t_next - _EPS  # the samples k to k_end - 1 are those before the update
+        k_end = min(k + n, max(k + 1, math.ceil(end / ts)))
+        while k_end > k + 1 and (k_end - 1) * ts >= end:
             k_end -= 1
         while k_end < k + n and k_end * ts < end:
             k_end += 1
