@@ -12,10 +12,12 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from lifter_lib.ball import Ball, G
+from lifter_lib.ball.hits import next_hit
 from lifter_lib.cli import main
 from lifter_lib.control.controller1 import next_targets
 from lifter_lib.errors import LifterError
 from lifter_lib.machine.linkage import Linkage
+from lifter_lib.machine.motor import Motor
 from lifter_lib.sim import LiftingSetup, phase_peak_errors, preset, simulate
 from lifter_lib.sim.stages import LostReason
 
@@ -258,3 +260,14 @@ def test_the_cli_says_what_happened(capsys):
     assert "preset open-loop: not hit: the ball never met the plate" in capsys.readouterr().out
     assert main(["simulate", "--preset", "fig11", "--duration", "0.5", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["status"] == "hit once"
+
+
+@pytest.mark.parametrize("setup", [preset("fig11"), preset("fig9"), preset("open-loop"),
+                                   preset("fig11", motor=Motor(ts=0.002), N=10), preset("fig11", motor=Motor(alpha=0.0))],
+                         ids=["fig11", "fig9", "open-loop", "ts2-N10", "alpha0"])
+def test_samples_the_bounds_skip_hold_no_hit(setup):
+    # a hit finder of one's own turns the bounds off: every sample is searched, and finds the same run
+    skipped, searched = simulate(setup), simulate(setup, next_hit=next_hit)
+    assert skipped.status == searched.status == "lifting"
+    np.testing.assert_array_equal(skipped.collisions.time, searched.collisions.time)
+    np.testing.assert_array_equal(skipped.u, searched.u)

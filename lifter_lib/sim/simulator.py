@@ -462,7 +462,7 @@ class _Run:
                         add_th(th)
                         add_om(om)
                         th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
-                    if not (i < m and self.reach_due and self.t_up < (k + i) * ts):
+                    if not (i < m and self.reach_due and self.t_up < (k + i) * ts) or self.stuck:
                         break
                     j, i = i, self._reach(k + i, th, om, inputs[i:min(m, i + 50)]) - k
                 j = i + 1
