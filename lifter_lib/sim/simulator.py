@@ -361,7 +361,7 @@ class _Run:
 
     def _fly(self, t: float, h: float, v: float) -> None:
         """A free flight starts at ``t``; it is above the stroke from ``t_up`` to ``t_down`` (out of reach)."""
-        self.tb, self.hb, self.vb, self.reach_due = t, h, v, self.bound
+        self.tb, self.hb, self.vb = t, h, v
         up, down = self.ball.above(h, v, self.top)
         self.t_up, self.t_down = t + up, t + down
         self.segments.append((t, h, v))
@@ -457,14 +457,10 @@ class _Run:
             j, m = 0, len(inputs)
             while j < m and not (self.code or self.new_plan):
                 i = self._above(k + j, k + m) - k  # before it, the ball is above the stroke: the motor's step only
-                for _ in range(2):  # then, once a flight (where it has come down into the stroke): out of reach
-                    for u in inputs[j:i]:
-                        add_th(th)
-                        add_om(om)
-                        th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
-                    if not (i < m and self.reach_due and self.t_up < (k + i) * ts) or self.stuck:
-                        break
-                    j, i = i, self._reach(k + i, th, om, inputs[i:min(m, i + 50)]) - k
+                for u in inputs[j:i]:
+                    add_th(th)
+                    add_om(om)
+                    th, om = th + A01 * om + B0 * u, A11 * om + B1 * u
                 j = i + 1
                 if i < m:  # the ball can be hit (Controller 1 may set targets: a new plan from the next sample)
                     u, t0 = inputs[i], (k + i) * ts
@@ -485,19 +481,6 @@ class _Run:
             return i
         i = max(i, min(i_end, int(t_down / ts) - 2))  # those before are above it (by a whole sample)
         while i < i_end and i * ts + ts < t_down:
-            i += 1
-        return i
-
-    def _reach(self, i: int, th: float, om: float, inputs: list) -> int:
-        """The first sample from ``i`` the falling ball may meet the plate in, tried once a flight (at most
-        ``len(inputs)`` on, the inputs held from ``i``: 50 cover a fall through the stroke). The plate stays under the
-        line from its height at ``i`` at slope_max times a bound on |omega| (it grows by at most B1 |u| a sample);
-        the ball (no drag) is above that line between the two times :meth:`Ball.above` gives."""
-        self.reach_due, ts, tb, i_end = False, self.ts, self.tb, i + len(inputs)
-        w = self.slope_max * (abs(om) + len(inputs) * self.B1 * max(map(abs, inputs)))
-        y = plate_height(th, *self.dims) - self.y_min + w * (tb - i * ts)  # the line's height at tb
-        up, down = self.ball.above(self.hb, self.vb - w, y)
-        while i < i_end and tb + up < i * ts and i * ts + ts < tb + down - 1e-9:
             i += 1
         return i
 
