@@ -407,7 +407,7 @@ class _Run:
         if self.open_control:
             inputs = [self.u_open] * n_left
         elif self.own_ctrl2 is None:
-            inputs = self.ctrl2.inputs(self.times[k:], (th, om))
+            inputs = self.ctrl2.inputs(k, n_left, (th, om))
         else:
             inputs = [self._own_input(th, om)]
         m = self.u_max
