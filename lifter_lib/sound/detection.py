@@ -384,8 +384,11 @@ def _accept(cand, guard, e, ext, at_peak: bool, hold, before, blocked, accepted)
     strength = np.maximum.reduceat(e, np.minimum(np.column_stack([starts, stops]).ravel(), e.size - 1))[::2]
     strength[stops == e.size] = np.maximum(strength[stops == e.size], e[-1])  # (no copy of e to pad it)
     frames = starts
-    if at_peak:
-        frames = np.array([s + int(np.argmax(e[s:z])) for s, z in zip(starts, stops, strict=True)])
+    if at_peak:  # the first frame of each run's window [start, stop) at its strength: all windows end to end
+        n = stops - starts
+        idx = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n - starts, n)
+        hit = np.flatnonzero(e[idx] == np.repeat(strength, n))
+        frames = idx[hit[np.r_[True, np.diff(np.searchsorted(np.cumsum(n), hit, side="right")) > 0]]]
     order = np.argsort(-strength, kind="stable")
     after_n, before_n = int(np.ceil(hold)), int(np.ceil(before))
     for i in order:
@@ -515,8 +518,11 @@ class OnsetRefiner:
         y = sps.sosfilt(self.sos, w - w[:, :1], axis=1)
         rel = np.asarray(frames) * self.hop - starts
         got = _refine_rows(w, y, rel, self.hop, self.sr, self.var_floor)
-        for i, (f, a) in enumerate(zip(frames, starts, strict=True)):
-            ok, k, peak, snr = (g[i] for g in got)
+        # clipped: more than two samples at the row's extremes (for the template; one pass for all rows)
+        rails = (np.count_nonzero(w == w.max(axis=1)[:, None], axis=1) + np.count_nonzero(w == w.min(axis=1)[:, None], axis=1) > 2)
+        got = [g.tolist() for g in (*got, rails)]  # Python numbers: the loop below is over rows
+        for i, (f, a) in enumerate(zip(np.asarray(frames).tolist(), np.asarray(starts).tolist(), strict=True)):
+            ok, k, peak, snr, clipped = (g[i] for g in got)
             cut = self.prev_end - a
             if cut > 0:  # the window reaches back before the previous onset: it starts after it
                 ok, k, peak, snr = (g[0] for g in _refine_rows(w[i:i + 1, cut:], y[i:i + 1, cut:], rel[i:i + 1] - cut,
@@ -532,8 +538,7 @@ class OnsetRefiner:
             n = int(round(0.004 * self.sr))
             self.best = max(self.best, snr)  # the latest clear impact (20 dB; until one is, the clearest from 12 dB):
             if snr >= max(12, min(20, self.best)) and int(k) + n <= y.shape[1]:  # the template of faint ones
-                rails = np.count_nonzero(w[i] == w[i].max()) + np.count_nonzero(w[i] == w[i].min()) > 2  # clipped
-                self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak, rails)
+                self.template = (y[i, int(k): int(k) + n].copy(), k - int(k), peak, clipped)
 
     def _by_match(self, y: np.ndarray, k: float) -> float:
         """A faint burst's onset ``k`` (into its band-passed row ``y``) where the template matches it best,
@@ -550,17 +555,17 @@ class OnsetRefiner:
         """For every run of shrinking intervals whose next bounce was not found: the sample range
         ``(a, z)`` after its last impact in which its next bounces are due, and the run's last times
         (three to seven)."""
-        t = np.sort([r[0] for r in self.rows])
-        for i in range(2, t.size) if self.template is not None else ():
+        t = sorted(float(r[0]) for r in self.rows)  # Python floats: a loop over every impact
+        for i in range(2, len(t)) if self.template is not None else ():
             r = (t[i] - t[i - 1]) / (t[i - 1] - t[i - 2])
             p = t[i] + r * (t[i] - t[i - 1]) * (1 + PREDICT_WINDOW) + 0.002
-            if 0.3 <= r <= 0.98 and (i + 1 == t.size or t[i + 1] > p):
+            if 0.3 <= r <= 0.98 and (i + 1 == len(t) or t[i + 1] > p):
                 end = t[i] + min(3.0, (t[i] - t[i - 1]) * r / (1 - r) * 1.2 + 0.05)
-                z = int(min(end, t[i + 1] - self.settings.hold_off_s if i + 1 < t.size else end, self.stop) * self.sr)
+                z = int(min(end, t[i + 1] - self.settings.hold_off_s if i + 1 < len(t) else end, self.stop) * self.sr)
                 j = i - 2  # back along the run while its intervals shrink like a bounce's
                 while j > max(0, i - 6) and 0.3 <= (t[j + 1] - t[j]) / (t[j] - t[j - 1]) <= 0.98:
                     j -= 1
-                yield (int(t[i] * self.sr), z), t[j: i + 1]
+                yield (int(t[i] * self.sr), z), np.array(t[j: i + 1])
 
     def extend(self, x: np.ndarray, a: int, run) -> None:
         """Add the bounces due after ``run`` (its last times [s]) found in ``x`` (samples from index ``a``)."""

@@ -9,8 +9,8 @@ every time (a codec's priming delay) changes nothing. With air drag the flights 
 
 from __future__ import annotations
 
+import bisect
 import math
-import statistics
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -81,32 +81,34 @@ def fit_log_intervals(intervals) -> tuple[float, tuple[float, float]]:
     return float(np.exp(b)), (float(np.exp(b - tq * se)), float(np.exp(b + tq * se)))
 
 
-def _bouncing_run(t: np.ndarray, min_interval: float = 0.0) -> int:
-    """How many of the leading impacts ``t`` form one decaying bounce sequence."""
-    T = np.diff(t)
-    short = np.flatnonzero(T < min_interval)
-    if short.size:
-        t, T = t[: short[0] + 1], T[: short[0]]
-    if t.size < 3:
-        return int(t.size)
-    r = (T[1:] / T[:-1]).tolist()  # Python floats: the median of a few numbers is 20x faster
-    for k, rk in enumerate(r):
+def _bouncing_run(r: list, i: int, n: int) -> int:
+    """How many of the ``n`` impacts from the ``i``-th on (no interval among them too short; ``r``: the
+    interval ratios, Python floats) form one decaying bounce sequence."""
+    seen: list[float] = []  # the ratios so far, sorted: their median as statistics.median takes it
+    for k, rk in enumerate(r[i: i + max(0, n - 2)]):
         off = not RUN_RATIOS[0] <= rk <= RUN_RATIOS[1]
         if k >= 1:
-            ref = statistics.median(r[:k])
+            h = k // 2
+            ref = seen[h] if k % 2 else (seen[h - 1] + seen[h]) / 2
             off = off or abs(rk - ref) > RUN_SPREAD * ref
         if off:
             return k + 2
-    return int(t.size)
+        bisect.insort(seen, rk)
+    return n
 
 
 def find_bounce_run(times, min_interval: float = 0.0) -> tuple[int, int]:
     """``(first, stop)``: the longest run ``times[first:stop]`` that decays like a bounce (the
     earliest among equals; a clap before the drop or a second drop cannot hide it)."""
     t = np.asarray(times, dtype=float)
+    T = np.diff(t)
+    with np.errstate(divide="ignore", invalid="ignore"):  # (a ratio across a short interval is never used)
+        r = (T[1:] / T[:-1]).tolist()  # Python floats: the median of a few numbers is 20x faster
+    short = np.r_[np.flatnonzero(T < min_interval), T.size]  # a run ends at an interval this short
     best, i = (0, min(t.size, 1)), 0
     while i < t.size - 1:
-        n = _bouncing_run(t[i:], min_interval=min_interval)
+        j = int(short[np.searchsorted(short, i)])  # the first short interval from i on
+        n = _bouncing_run(r, i, j - i + 1)
         if n > best[1] - best[0]:
             best = (i, i + n)
         i += max(1, n - 1)
