@@ -35,6 +35,7 @@ from .loading import (
     BLOCK,
     AudioSource,
     Recording,
+    _checked_recording,
     check_duration,
     check_finite,
     constant_message,
@@ -219,17 +220,13 @@ def _scan(src: AudioSource, settings: DetectorSettings) -> _Scan:
     data = getattr(src, "data", None)  # an array: already in memory; else kept in ``buf`` if short
     buf = np.empty((keep_n, src.n_channels)) if data is None and (src.frames or 0) <= KEEP_S * sr else None
     lo, hi = np.full(src.n_channels, np.inf), np.full(src.n_channels, -np.inf)
-    for blk in src.blocks(size):
+    for blk in src.blocks(size, buf):  # (each block written into ``buf`` too, if it fits)
         bl, bh = check_finite(blk, n, src.name)
         lo, hi = np.minimum(lo, bl), np.maximum(hi, bh)
         b.add(blk)
-        if buf is not None and n + blk.shape[0] <= keep_n:
-            buf[n: n + blk.shape[0]] = blk
-        else:
-            buf = None
         n += blk.shape[0]
     check_duration(n, sr, src.name)
-    data = buf[:n] if buf is not None else data
+    data = buf[:n] if buf is not None and n <= keep_n else data
     energy = b.energy()
     envs = [envelope_from_energy(energy[:, c], sr, src.subtype, settings) for c in range(src.n_channels)]
     spans = [sound_span(envs[c], sr, settings, int(b.quiet_lead[c]), src.lossy) for c in range(src.n_channels)]
@@ -354,8 +351,8 @@ def _analyze_audio(src: AudioSource, channel, settings: DetectorSettings) -> Ana
     require(not scan.silent[idx], constant_message(src.name, idx, float(scan.hi[idx])))
     rec = None
     if scan.kept is not None:
-        rec = Recording(np.ascontiguousarray(scan.kept[:, idx]), src.sample_rate, idx, src.n_channels,
-                        src.name, src.subtype, src.codec)
+        rec = _checked_recording(np.ascontiguousarray(scan.kept[:, idx]), src.sample_rate, idx, src.n_channels,
+                                src.name, src.subtype, src.codec)
     info = SourceInfo(src.name, "audio", src.sample_rate, idx, src.n_channels, scan.n / src.sample_rate,
                       src.codec, src.lossy)
     others = {c: len(scan.impacts[c]) for c in range(src.n_channels) if c != idx}

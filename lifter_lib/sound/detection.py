@@ -416,6 +416,8 @@ def _pick(d: np.ndarray, rel: np.ndarray, hop: int, sr: int, var_floor: float, c
     end = np.minimum(top + 3, n)  # the row's length for the picker
     k0 = np.maximum(2, rel - int(round(0.002 * sr)))
     ok = (rel - hop < n) & (end >= 8) & (k0 < end - 2)
+    w = min(n, max(int(end.max()), int(max(1, k0.min())) + 2))  # nothing from the rows' last end on is looked at
+    d, ad, K = d[:, :w], ad[:, :w], K[:w]
     c1, c2 = np.cumsum(d, axis=1), np.cumsum(d * d, axis=1)
     lo = int(max(1, k0.min()))  # no k below this is tried in any row
     kk, a1, a2 = K[lo:], c1[:, lo - 1:-1], c2[:, lo - 1:-1]

@@ -86,6 +86,15 @@ class Recording:
         return _is_lossy(self.codec, self.subtype)
 
 
+def _checked_recording(samples: np.ndarray, *fields) -> Recording:
+    """A :class:`Recording` of float64 samples from a source, checked block by block as they were read
+    (``fields``: the constructor's after ``samples``), without the constructor's second pass over them."""
+    rec = object.__new__(Recording)
+    for name, value in zip(Recording.__dataclass_fields__, (samples, *fields), strict=True):
+        object.__setattr__(rec, name, value)
+    return rec
+
+
 def _is_lossy(codec: str, subtype: str) -> bool:
     return codec in LOSSY_CODECS or subtype in LOSSY_CODECS
 
@@ -102,11 +111,18 @@ class AudioSource:
     codec: str
     layout: str = ""
 
-    def blocks(self, size: int | None = None) -> Iterator[np.ndarray]:
-        """The samples in order: float64 blocks ``(n, n_channels)``, ``n <= size`` (default :data:`BLOCK`)."""
-        return self._blocks(BLOCK if size is None else size)
+    def blocks(self, size: int | None = None, out: np.ndarray | None = None) -> Iterator[np.ndarray]:
+        """The samples in order: float64 blocks ``(n, n_channels)``, ``n <= size`` (default :data:`BLOCK`);
+        with ``out`` (``(rows, n_channels)``), each block that fits in it is written there, in its place."""
+        at = 0
+        for b in self._blocks(BLOCK if size is None else size, out):
+            m = b.shape[0]
+            if out is not None and at + m <= out.shape[0] and not np.may_share_memory(b, out):
+                out[at: at + m] = b
+            at += m
+            yield b
 
-    def _blocks(self, size: int) -> Iterator[np.ndarray]:
+    def _blocks(self, size: int, out=None) -> Iterator[np.ndarray]:  # (may write the blocks into ``out``)
         raise NotImplementedError
 
     @property
@@ -121,7 +137,7 @@ class _ArraySource(AudioSource):
         self.n_channels, self.frames = data.shape[1], data.shape[0]
         self.codec = "pcm"
 
-    def _blocks(self, size: int) -> Iterator[np.ndarray]:
+    def _blocks(self, size: int, out=None) -> Iterator[np.ndarray]:
         for i in range(0, self.frames, size):
             yield self.data[i:i + size]
 
@@ -138,7 +154,7 @@ class _SoundfileSource(AudioSource):
         except (sf.LibsndfileError, RuntimeError, TypeError, ValueError) as exc:
             raise _Unreadable(_short_error(exc)) from None
 
-    def _blocks(self, size: int) -> Iterator[np.ndarray]:
+    def _blocks(self, size: int, out=None) -> Iterator[np.ndarray]:
         import soundfile as sf
 
         got, dtype = 0, _INT_READ.get(self.subtype, "float64")
@@ -152,8 +168,11 @@ class _SoundfileSource(AudioSource):
                         b = f.read(size, dtype=dtype, always_2d=True)
                     if b.shape[0] == 0:
                         break
+                    if scale is not None:  # scaled straight into ``out`` where it fits: no copy
+                        fits = out is not None and got + b.shape[0] <= out.shape[0]
+                        b = np.multiply(b, scale, out=out[got: got + b.shape[0]] if fits else None)
                     got += b.shape[0]
-                    yield b if scale is None else b * scale
+                    yield b
         except (sf.LibsndfileError, RuntimeError) as exc:
             raise LifterError(f"{self.name} could not be decoded after {got} frames ({_short_error(exc)})") from None
         if self.frames > 0 and got < self.frames and not self.lossy:  # a lossy stream's count is an estimate
@@ -182,7 +201,7 @@ class _PyAVSource(AudioSource):
             raise _Unreadable(_short_error(exc)) from None
         require(self.n_channels >= 1, f"{name}: the audio stream has no channels")
 
-    def _blocks(self, size: int) -> Iterator[np.ndarray]:
+    def _blocks(self, size: int, out=None) -> Iterator[np.ndarray]:
         av = _import_av()
         pending: list[np.ndarray] = []
         n_pending = 0
@@ -455,7 +474,7 @@ def load_recording(source, sample_rate: float | None = None, channel: int | str 
     idx = _pick_channel(data, src.sample_rate, channel, channel_names, src.name)
     x = np.ascontiguousarray(data[:, idx], dtype=float)
     require(float(x.max() - x.min()) > 1e-6, constant_message(src.name, idx, float(x[0])) + src.layout)
-    return Recording(x, src.sample_rate, idx, src.n_channels, src.name, src.subtype, src.codec)
+    return _checked_recording(x, src.sample_rate, idx, src.n_channels, src.name, src.subtype, src.codec)
 
 
 def _impact_score(x: np.ndarray, sample_rate: int) -> float:

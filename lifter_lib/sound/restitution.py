@@ -104,10 +104,10 @@ def find_bounce_run(times, min_interval: float = 0.0) -> tuple[int, int]:
     T = np.diff(t)
     with np.errstate(divide="ignore", invalid="ignore"):  # (a ratio across a short interval is never used)
         r = (T[1:] / T[:-1]).tolist()  # Python floats: the median of a few numbers is 20x faster
-    short = np.r_[np.flatnonzero(T < min_interval), T.size]  # a run ends at an interval this short
+    short = [*np.flatnonzero(T < min_interval).tolist(), T.size]  # a run ends at an interval this short
     best, i = (0, min(t.size, 1)), 0
     while i < t.size - 1:
-        j = int(short[np.searchsorted(short, i)])  # the first short interval from i on
+        j = short[bisect.bisect_left(short, i)]  # the first short interval from i on
         n = _bouncing_run(r, i, j - i + 1)
         if n > best[1] - best[0]:
             best = (i, i + n)
