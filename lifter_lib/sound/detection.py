@@ -301,8 +301,8 @@ def _faint_frames(c: np.ndarray, nl: int, blk: int, z: float, jump: float) -> np
         nb = max(1, el.size // blk)
         q10, q30 = np.quantile(el[: nb * blk].reshape(nb, -1), [0.1, 0.3], axis=1)
         sg = np.maximum(q30 - q10, 1e-30) / 0.757
-        idx = np.minimum(np.arange(el.size) // blk, nb - 1)
-        mu, sg = (q30 + 0.524 * sg)[idx], sg[idx]
+        per = np.r_[np.full(nb - 1, blk), el.size - (nb - 1) * blk]  # frames of each block (the last: the rest)
+        mu, sg = np.repeat(q30 + 0.524 * sg, per), np.repeat(sg, per)
         before = mu.copy()
         k0 = max(i, nl + 2)
         np.maximum(mu[k0 - i:], (c[k0 - 2: j - 2] - c[k0 - nl - 2: j - nl - 2]) / nl, out=before[k0 - i:])
@@ -470,10 +470,11 @@ def _refine_rows(w: np.ndarray, y: np.ndarray, rel: np.ndarray, hop: int, sr: in
     k = np.where(ok, k, 2.0)
     ki, rows, m03 = k.astype(int), np.arange(w.shape[0]), int(0.003 * sr)
     nn = np.maximum(1, ki - max(1, int(round(0.0002 * sr))))
-    y2 = np.cumsum(y * y, axis=1)[rows, nn - 1] / nn
+    yn = y[:, : nn.max()]  # (no column past the last one needed)
+    y2 = np.cumsum(yn * yn, axis=1)[rows, nn - 1] / nn
     snr = 20 * np.log10(np.maximum(_after_max(y, k), 1e-15) / np.maximum(np.sqrt(y2), 1e-15))
     K = np.arange(w.shape[1])
-    mean = np.cumsum(w, axis=1)[rows, ki] / (ki + 1)
+    mean = np.cumsum(w[:, : ki.max() + 1], axis=1)[rows, ki] / (ki + 1)
     near = (K >= ki[:, None]) & (K < ki[:, None] + m03)
     peak = np.where(near, np.abs(w - mean[:, None]), 0.0).max(axis=1)
     return ok & (w.shape[1] >= 16), k, peak, snr
