@@ -391,10 +391,9 @@ def _accept(cand, guard, e, ext, at_peak: bool, hold, before, blocked, accepted)
         frames = idx[hit[np.r_[True, np.diff(np.searchsorted(np.cumsum(n), hit, side="right")) > 0]]]
     order = np.argsort(-strength, kind="stable")
     after_n, before_n = int(np.ceil(hold)), int(np.ceil(before))
-    for i in order:
-        f = frames[i]
+    for f in frames[order].tolist():  # (Python ints: a loop over every run)
         if not blocked[f]:
-            accepted.append(int(f))
+            accepted.append(f)
             blocked[max(0, f - before_n + 1): f + after_n] = True
 
 
