@@ -415,10 +415,10 @@ def _pick(d: np.ndarray, rel: np.ndarray, hop: int, sr: int, var_floor: float, c
     end = np.minimum(top + 3, n)  # the row's length for the picker
     k0 = np.maximum(2, rel - int(round(0.002 * sr)))
     ok = (rel - hop < n) & (end >= 8) & (k0 < end - 2)
-    w = min(n, max(int(end.max()), int(max(1, k0.min())) + 2))  # nothing from the rows' last end on is looked at
+    lo = int(max(1, k0.min()))  # no k below this is tried in any row
+    w = min(n, max(int(end.max()), lo + 2))  # ... and nothing from the rows' last end on is looked at
     d, ad, K = d[:, :w], ad[:, :w], K[:w]
     c1, c2 = np.cumsum(d, axis=1), np.cumsum(d * d, axis=1)
-    lo = int(max(1, k0.min()))  # no k below this is tried in any row
     kk, a1, a2 = K[lo:], c1[:, lo - 1:-1], c2[:, lo - 1:-1]
     n2 = np.maximum(end[:, None] - kk, 1)
     valid = (kk >= k0[:, None]) & (kk <= end[:, None] - 3)
@@ -520,8 +520,8 @@ class OnsetRefiner:
         y = sps.sosfilt(self.sos, w - w[:, :1], axis=1)
         rel = np.asarray(frames) * self.hop - starts
         got = _refine_rows(w, y, rel, self.hop, self.sr, self.var_floor)
-        # clipped: more than two samples at the row's extremes (for the template; one pass for all rows)
-        rails = (np.count_nonzero(w == w.max(axis=1)[:, None], axis=1) + np.count_nonzero(w == w.min(axis=1)[:, None], axis=1) > 2)
+        top, bottom = w.max(axis=1)[:, None], w.min(axis=1)[:, None]  # (for the template, of every row at once)
+        rails = np.count_nonzero(w == top, axis=1) + np.count_nonzero(w == bottom, axis=1) > 2  # clipped
         got = [g.tolist() for g in (*got, rails)]  # Python numbers: the loop below is over rows
         for i, (f, a) in enumerate(zip(np.asarray(frames).tolist(), np.asarray(starts).tolist(), strict=True)):
             ok, k, peak, snr, clipped = (g[i] for g in got)
