@@ -233,8 +233,8 @@ def test_record_button_reports_the_microphone_impacts_and_e(lab):
         page.screenshot(path=str(driver.shots / "recorder.png"))
         assert "e = " in text, (text, status)
         shown = json.loads(page.locator(".lifter-recorder-result").first.get_attribute("data-times"))
-        e = float(re.search(r"\ne = ([0-9.]+)", text).group(1))
-        n_used = int(re.search(r"from (\d+) impacts", text).group(1))
+        e = float(re.search(r"\nrestitution e = ([0-9.]+)", text).group(1))
+        n_used = int(re.search(r"over (\d+) impacts", text).group(1))
         r = truth.restitution
         # the capture starts anywhere in the looping file and Chromium resamples it (48 to 44.1 kHz):
         # the faintest bounce at the end of the run may be timed in one and not the other
