@@ -3,7 +3,6 @@ versions, a fixture chapter (pytest puts tests/ on sys.path; see tests/README.md
 
 from __future__ import annotations
 
-import contextlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -88,12 +87,17 @@ def run_solution(path: Path) -> SolutionRun:
 
 def student_errors(nb, cwd: Path) -> list[tuple[int, str]]:
     """Run the student version ``nb`` top to bottom in ``cwd`` (nbclient stops at the first cell
-    that raises); ``[(cell index, exception name)]`` of the cells that raised."""
+    that raises); ``[(cell index, exception name)]`` of the cells that raised, whether they show a
+    traceback or the course's one line instead."""
     from nbclient.exceptions import CellExecutionError
 
-    with contextlib.suppress(CellExecutionError):
+    found = {}
+    try:
         execute(nb, cwd)
-    return [(i, out["ename"]) for i, out in error_cells(nb)]
+    except CellExecutionError as exc:
+        ran = [i for i, c in enumerate(nb.cells) if c.cell_type == "code" and c.get("execution_count")]
+        found[ran[-1]] = exc.ename
+    return sorted({**found, **{i: out["ename"] for i, out in error_cells(nb)}}.items())
 
 
 # ----- a small chapter-like notebook, written at test time ---------------------------------------

@@ -357,3 +357,42 @@ def test_chapter_3_guards(solution_runs):
     true, nom = np.array([cost[0.3, N] for N in Ns]), np.array([cost[0.0, N] for N in Ns])
     assert np.all(np.diff(true) < 0) and np.isclose(true[0], nom[0]) and np.all(true[1:] > nom[1:])
     assert np.all(np.diff(true[1:] / nom[1:]) > 0)
+
+
+def _shown(capsys, fn) -> str:
+    """What the course's error handler prints for the error ``fn()`` raises (no shell needed)."""
+    try:
+        fn()
+    except Exception as exc:  # noqa: BLE001
+        assert _student._course_error_handler(None, type(exc), exc, exc.__traceback__) is None
+    return capsys.readouterr().out
+
+
+def test_a_failing_cell_is_blamed_on_the_exercise_that_failed(capsys):
+    _student.STATUS.clear()
+    checks.check("1.1", lambda th, L, L1, L2: 0 * th)   # "Not yet": 1.1 is pending
+
+    def plan(x0, xf, T, a=1.0):                         # Exercise 2.0's stub, never checked
+        raise NotImplementedError()
+
+    def cell():                                          # a cell that calls it
+        return plan(0, 1, 1)
+
+    text = _shown(capsys, cell)
+    assert "Exercise 2.0 is not solved yet: this cell uses `plan`" in text and "still raises NotImplementedError" in text
+    assert "`lam` is not written yet" in _shown(capsys, lambda: _raise_in("lam", NotImplementedError()))
+    text = _shown(capsys, lambda: exec("raise NotImplementedError()", {}))
+    assert "This cell is still to be written" in text      # a cell-level stub (the innermost frame is the cell)
+    # a name left undefined by that failure: blamed on the exercise blamed last, not on the first pending one
+    _shown(capsys, cell)
+    assert "Exercise 2.0" in _shown(capsys, lambda: exec("lam", {}))
+    assert "Exercise 1.1" in _shown(capsys, lambda: 1 / 0)  # any other error: the first pending exercise
+    _student.STATUS.clear()
+    _student._BLAMED.clear()
+
+
+def _raise_in(name, exc):
+    code = compile(f"def {name}():\n    raise exc\n", "<cell>", "exec")
+    scope = {"exc": exc}
+    exec(code, scope)
+    scope[name]()

@@ -138,6 +138,8 @@ def test_student_version_stops_at_first_stub(built, name):
         return
     assert errors and errors[0][1] == "NotImplementedError", errors
     assert [i for i, _ in errors] == [stubs[0]], f"first error in cell {errors[0][0]}, first stub {stubs[0]}"
+    shown = "".join(o.get("text", "") for o in nb.cells[stubs[0]].outputs)
+    assert shown.startswith("⛔") and "NotImplementedError" in shown, shown  # one course line, no traceback
 
 
 def test_fixture_solution_runs_cleanly(built, solution_runs):

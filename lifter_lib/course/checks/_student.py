@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import signal
 import threading
+import traceback
 
 import numpy as np
 
@@ -21,6 +22,7 @@ TIME_LIMIT = 10.0
 
 #: exercise -> (ok, the student's name for the function or answer), as last checked in this kernel.
 STATUS: dict[str, tuple[bool, str]] = {}
+_BLAMED: list[tuple[str, str]] = []  # the exercise the last failing cell was blamed on
 
 
 class NotSolvedYet(LifterError):
@@ -189,16 +191,41 @@ def pending() -> list[tuple[str, str]]:
     return [(ex, what) for ex, (ok, what) in STATUS.items() if not ok]
 
 
+def _unsolved_in(tb) -> tuple[str, str] | None:
+    """The exercise (and its function's name) of the innermost call in the traceback ``tb`` to an
+    exercise's function that has not been checked Correct in this kernel, if any."""
+    from ._base import EXERCISES  # (the registry of the checks imports this module)
+
+    names = {fn.what: ex for ex, fn in EXERCISES.items() if fn.what}
+    found = None
+    for frame, _ in traceback.walk_tb(tb):
+        ex = names.get(frame.f_code.co_name)
+        if ex is not None and not STATUS.get(ex, (False,))[0]:
+            found = ex, frame.f_code.co_name
+    return found
+
+
 def _course_error_handler(shell, etype, evalue, tb, tb_offset=None):
     """IPython's custom exception handler: one course line instead of a traceback when the cell
-    failed with :class:`NotSolvedYet`, or with any error while an exercise is "Not yet"."""
+    failed with :class:`NotSolvedYet`, in an exercise's function that is not Correct yet (a stub
+    still raising NotImplementedError, say), or with any error while an exercise is "Not yet"."""
     if isinstance(evalue, NotSolvedYet):
         print(f"⛔ {evalue}")
         return None
-    waiting = pending()
-    if waiting:
-        ex, what = waiting[0]
-        print(f"⛔ {NotSolvedYet(ex, what, f'{etype.__name__}: {evalue}'[:200])}")
+    found, stub = _unsolved_in(tb), etype is NotImplementedError
+    if stub and not found:  # a stub of the student version with no check of its own
+        name = list(traceback.walk_tb(tb))[-1][0].f_code.co_name
+        print("⛔ This cell is still to be written: replace `raise NotImplementedError()` with your answer, then run it."
+              if name == "<module>" else f"⛔ `{name}` is not written yet (it still raises NotImplementedError): "
+              "write it, run its cell, then run this cell again.")
+        return None
+    if not found and etype is NameError:  # most likely left undefined by the cell that failed last
+        found = next(((ex, what) for ex, what in _BLAMED[-1:] if not STATUS.get(ex, (False,))[0]), None)
+    found = found or next(iter(pending()), None)
+    if found:
+        detail = "it still raises NotImplementedError" if stub else f"{etype.__name__}: {evalue}"
+        print(f"⛔ {NotSolvedYet(*found, detail[:200])}")
+        _BLAMED[:] = [found]
         return None
     return shell.showtraceback((etype, evalue, tb), tb_offset=tb_offset)
 
