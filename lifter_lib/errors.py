@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -46,7 +47,10 @@ def require_finite(name: str, value) -> float:
     """Return ``value`` as a float, or raise naming ``name`` if it is not a finite number."""
     if not _is_real(value):
         raise LifterError(f"{name} must be a number, got {_show(value)}")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an int too large for a float
+        raise LifterError(f"{name} must be finite, got {_show(value)}") from None
     if not math.isfinite(x):
         raise LifterError(f"{name} must be finite, got {x}")
     return x
@@ -62,12 +66,12 @@ def require_positive(name: str, value) -> float:
 
 def require_int(name: str, value, lo: int | None = None, hi: int | None = None) -> int:
     """Return ``value`` as an int, or raise naming ``name`` if it is not a whole number in ``[lo, hi]``."""
-    if not (_is_real(value) and math.isfinite(value) and float(value).is_integer()):
+    if not (_is_real(value) and abs(value) <= sys.float_info.max and float(value).is_integer()):  # (finite, as a float too)
         raise LifterError(f"{name} must be a whole number, got {_show(value)}")
     n = int(value)
     if (lo is not None and n < lo) or (hi is not None and n > hi):
         span = f"in [{lo}, {hi}]" if lo is not None and hi is not None else (f">= {lo}" if lo is not None else f"<= {hi}")
-        raise LifterError(f"{name} must be a whole number {span}, got {n}")
+        raise LifterError(f"{name} must be a whole number {span}, got {_show(n)}")
     return n
 
 

@@ -77,7 +77,7 @@ from lifter_lib.sound import DetectorSettings, analyze
 from lifter_lib.stability import LoopSetup
 
 HOSTILE = [math.nan, math.inf, -math.inf, 0.0, -1.0, -1e300, 1e300, 1e-300]
-HOSTILE_INT = [0, -1, -(2**62), 2**62]
+HOSTILE_INT = [0, -1, -(2**62), 2**62, 10**400]
 HOSTILE_STR = ["", "no such thing"]
 FAST = settings(max_examples=12, deadline=None, derandomize=True)
 
@@ -343,7 +343,7 @@ def test_a_door_refuses_a_hostile_number_by_name_or_stays_finite(name):
 
 # ----- doors given a person's function or a wrong object ---------------------------------------------
 #: what a student's function may return instead of a usable value
-HOSTILE_RETURNS = {"nan": math.nan, "inf": math.inf, "None": None, "a_string": "text", "a_3x3_array": np.ones((3, 3))}
+HOSTILE_RETURNS = {"nan": math.nan, "inf": math.inf, "huge_int": 10**400, "None": None, "a_string": "text", "a_3x3_array": np.ones((3, 3))}
 #: what it may raise: a slip, a division by zero, the student version's stub
 HOSTILE_RAISES = (ValueError, ZeroDivisionError, NotImplementedError)
 

@@ -137,6 +137,8 @@ class LiftingSetup:
         """``hr`` as checked (time, height) pairs: from t = 0, increasing, above Y_pref, below the ceiling."""
         try:
             hr = tuple((require_finite("hr switch time", t), require_finite("Hr", h)) for t, h in self.hr)
+        except LifterError:  # a pair whose time or height is not a finite number
+            raise
         except (TypeError, ValueError):
             raise LifterError(f"hr must be a sequence of (time, height) pairs, got {self.hr!r}"[:200]) from None
         require(len(hr) >= 1 and hr[0][0] == 0.0, "hr must start with a (0.0, Hr) pair")
@@ -311,7 +313,7 @@ def _student_part(name: str, fn, n: int | None):
             return out
         try:
             vals = [float(out)] if n == 1 else [float(x) for x in out]
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # (an int too large for a float)
             vals = []
         if len(vals) != n or not all(math.isfinite(x) for x in vals):
             what = repr(out) if len(vals) == n else _what(out)
@@ -435,7 +437,7 @@ class _Run:
             return 0.0
         try:
             value = float(u)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             value = math.nan
         if not math.isfinite(value):
             raise LifterError(f"controller2 yielded {_what(u)} at t = {self._k * self.ts:.4f} s; it must yield "

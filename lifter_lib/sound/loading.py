@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import LifterError, require, require_positive
+from ..errors import LifterError, require, require_int, require_positive
 
 MIN_RATE = 8_000          #: lowest sample rate accepted [Hz]
 MAX_RATE = 192_000        #: highest sample rate accepted [Hz]
@@ -508,8 +508,7 @@ def resolve_channel(channel, channel_names, n_channels: int, label: str) -> int 
     else:
         if isinstance(channel, (bool, np.bool_)) or not isinstance(channel, (int, np.integer, float, np.floating)):
             raise LifterError(f"channel must be an index, a name or 'auto', got {channel!r}")
-        require(float(channel).is_integer(), f"channel must be a whole number, got {channel!r}")
-        idx = int(channel)
+        idx = require_int("channel", channel)
     require(0 <= idx < n_channels, f"{label} has {n_channels} channel(s); channel {idx} does not exist (first is 0)")
     return idx
 
