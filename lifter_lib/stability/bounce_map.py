@@ -255,7 +255,7 @@ def _fixed_point(setup: LoopSetup, start, keep):
     return x
 
 
-def analyse_loop(setup: LoopSetup, near: LoopAnalysis | None = None) -> LoopAnalysis:
+def analyse_loop(setup: LoopSetup) -> LoopAnalysis:
     """Fixed point of :func:`bounce_map` (Eqs. 10-21; iterate from the drag-free orbit at Hr, then
     Newton-polish) and its eigenvalues (the Jacobian by central differences, relative step 1e-6).
 
@@ -265,10 +265,6 @@ def analyse_loop(setup: LoopSetup, near: LoopAnalysis | None = None) -> LoopAnal
     ----------
     setup : LoopSetup
         Hr, the real e and Controller 1's parameters.
-    near : LoopAnalysis, optional
-        The analysis of a nearby loop (other gains or e: a slider's last move). Its fixed point is
-        polished first, a continuation that skips the iterations (the eigenvalues agree with those
-        found without it to about 1e-8); if that fails, the search starts from the drag-free orbit.
 
     Returns
     -------
@@ -281,14 +277,8 @@ def analyse_loop(setup: LoopSetup, near: LoopAnalysis | None = None) -> LoopAnal
     (0.25, 0.98)
     """
     require(isinstance(setup, LoopSetup), f"setup must be a LoopSetup, got {type(setup).__name__}")
-    require(near is None or isinstance(near, LoopAnalysis), f"near must be a LoopAnalysis, got {type(near).__name__}")
-    keep, x = _reduced(setup), None
-    if near is not None:  # its state, the sums this loop drops at 0 (as in orbit_guess)
-        start = np.zeros(len(STATE_NAMES))
-        start[[STATE_NAMES.index(n) for n in near.names]] = near.fixed_point
-        start[[i for i in range(len(STATE_NAMES)) if i not in keep]] = 0.0
-        x = _polish(start, setup, keep)
-    x = _fixed_point(setup, orbit_guess(setup), keep) if x is None else x
+    keep = _reduced(setup)
+    x = _fixed_point(setup, orbit_guess(setup), keep)
     z = x[keep]
     J = np.empty((len(keep), len(keep)))
     for j in range(len(keep)):

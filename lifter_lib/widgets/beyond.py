@@ -12,16 +12,14 @@ from ..plots.live import new_figure
 from . import LiveApp, returned, slider
 
 
-def _gains_result(Kp, Ki, Kpy, Kiy, e_real, gain_units, *, duration=16.0, simulate=None, analyse=None,
-                  near=None) -> dict:
-    """What :class:`~lifter_lib.plots.beyond.GainsView` draws for one set of gains (``near``: the last
-    move's analysis, where the library's ``analyse_loop`` starts its search)."""
+def _gains_result(Kp, Ki, Kpy, Kiy, e_real, gain_units, *, duration=16.0, simulate=None, analyse=None) -> dict:
+    """What :class:`~lifter_lib.plots.beyond.GainsView` draws for one set of gains."""
     from ..sim.presets import preset
     from ..sim.simulator import SimResult
     from ..sim.simulator import simulate as sim_simulate
     from ..stability.bounce_map import LoopAnalysis, LoopSetup, analyse_loop
 
-    simulate, analyse = simulate or sim_simulate, analyse or partial(analyse_loop, near=near)
+    simulate, analyse = simulate or sim_simulate, analyse or analyse_loop
     base = preset("fig11", duration=duration)
     c1 = replace(base.c1, Kp=Kp, Ki=Ki, Kpy=Kpy, Kiy=Kiy, gain_units=gain_units)
     s = replace(base, c1=c1, e_real=e_real)
@@ -35,7 +33,7 @@ def _gains_result(Kp, Ki, Kpy, Kiy, e_real, gain_units, *, duration=16.0, simula
         lam, head = an.eigenvalues, f"Hr = 0.25 m: max |λ| = {an.spectral_radius:.3f}"
     hr_t = [t for t, _ in s.hr] + [s.duration]
     hr_h = [h for _, h in s.hr] + [s.hr[-1][1]]
-    return {"eigenvalues": lam, "collisions": r.collisions, "hr": (hr_t, hr_h), "analysis": None if lam is None else an,
+    return {"eigenvalues": lam, "collisions": r.collisions, "hr": (hr_t, hr_h),
             "caption": f"{head}; simulated run: {r.describe()[:90]}"}
 
 
@@ -67,12 +65,8 @@ def gains_app(duration: float = 16.0, *, simulate=None, analyse=None) -> LiveApp
         "gain_units": W.ToggleButtons(options=["crank", "plate"], value="crank", description="gains read as"),
     }
 
-    last = {"analysis": None}
-
     def compute(**v):
-        out = _gains_result(**v, duration=duration, simulate=simulate, analyse=analyse, near=last["analysis"])
-        last["analysis"] = out["analysis"] or last["analysis"]
-        return out
+        return _gains_result(**v, duration=duration, simulate=simulate, analyse=analyse)
 
     return LiveApp(compute, GainsView(new_figure((10, 3.6))), controls,
                    rows=[["Kp", "Ki", "Kpy"], ["Kiy", "e_real", "gain_units"]],
