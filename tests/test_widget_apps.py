@@ -204,12 +204,12 @@ def test_png_strips_reused_only_where_the_pixels_did_not_change():
     for changed_row in (None, 20, 40):
         if changed_row is not None:
             rgba[changed_row, 3] ^= 1
-        before = {i: part for i, (_, part, _) in strips.items()}
+        before = {i: part for i, (_, part) in strips.items()}
         png = png_of(rgba, strips)
         rows = np.frombuffer(zlib.decompress(idat(png)), np.uint8).reshape(41, 1 + 4 * 9)  # Adler-32 checked
         assert np.array_equal(rows[:, 1:].reshape(rgba.shape), rgba) and not rows[:, 0].any()
         assert np.array_equal(np.asarray(Image.open(io.BytesIO(png))), rgba)
-        again = {i for i, (_, part, _) in strips.items() if part is before.get(i)}
+        again = {i for i, (_, part) in strips.items() if part is before.get(i)}
         assert again == ({0, 16, 32} - {16 * (changed_row // 16)} if changed_row is not None else set())
     assert png_of(rgba) == png  # without a cache: the same bytes
 

@@ -31,7 +31,7 @@ def png_of(rgba: np.ndarray, strips: dict | None = None) -> bytes:
 
     The rows are compressed in strips of 16, each a deflate stream of its own ended by a sync
     flush, joined into one zlib stream. ``strips`` (a dict kept from one frame to the next of the
-    same figure) holds each strip's rows, bytes and Adler-32: a strip whose pixels did not change
+    same figure) holds each strip's rows and bytes: a strip whose pixels did not change
     is not compressed again.
     """
     h, w = rgba.shape[:2]
@@ -41,16 +41,13 @@ def png_of(rgba: np.ndarray, strips: dict | None = None) -> bytes:
     for k in range(c):
         rows[:, 1 + k::c] = rgba[..., k]
     strips = {} if strips is None else strips
-    s1, s2 = 1, 0  # the Adler-32 of all rows, from those of the strips (as zlib's adler32_combine)
     for i in range(0, h, 16):
         raw = rows[i:i + 16].tobytes()
         if strips.get(i, (None,))[0] != raw:
             z = zlib.compressobj(1, zlib.DEFLATED, -15)  # raw deflate: no header of its own
-            strips[i] = (raw, z.compress(raw) + z.flush(zlib.Z_SYNC_FLUSH), zlib.adler32(raw))
-        a = strips[i][2]
-        s1, s2 = (s1 + (a & 0xFFFF) - 1) % 65521, (s2 + (a >> 16) + len(raw) * (s1 - 1)) % 65521
+            strips[i] = (raw, z.compress(raw) + z.flush(zlib.Z_SYNC_FLUSH))
     # zlib header (deflate, fastest), the strips, an empty last block, the Adler-32 of all rows
-    idat = b"\x78\x01" + b"".join(strips[i][1] for i in range(0, h, 16)) + b"\x03\x00" + struct.pack(">I", s2 << 16 | s1)
+    idat = b"\x78\x01" + b"".join(strips[i][1] for i in range(0, h, 16)) + b"\x03\x00" + struct.pack(">I", zlib.adler32(rows))
 
     def chunk(kind: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))

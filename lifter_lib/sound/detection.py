@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import require, require_finite, require_positive
 from .loading import QUANTUM, Recording
+from .restitution import RUN_HOLD_OFFS
 
 #: the default confidence threshold: from the calibration, see bench/detection.py
 #: (``calibrate().threshold``; 0: of every detection, false ones counted as misses, at least 95 %
@@ -484,6 +485,12 @@ def _confidence(snr_db: float) -> float:
     return min(1.0, max(0.0, (float(snr_db) - 6.0) / 24.0))
 
 
+def _vertex(mf: np.ndarray, j: int) -> float:
+    """Where [samples from ``j``] the parabola through ``mf[j - 1: j + 2]`` peaks (0 if it does not)."""
+    den = mf[j - 1] - 2 * mf[j] + mf[j + 1]
+    return 0.5 * (mf[j - 1] - mf[j + 1]) / den if den < 0 else 0.0
+
+
 def _next_due(run, half: float) -> tuple[float, float]:
     """When the bounce after ``run`` (five times [s] or more) is due, and how closely [s]: the next point of
     the line log T(k) through its last 4 to 6 intervals (Section 2.1), within 3 sigma of that prediction
@@ -550,8 +557,7 @@ class OnsetRefiner:
         j = int(np.argmax(mf))
         if not 0 < j < mf.size - 1 or abs(j + frac - k) > 0.0015 * self.sr:
             return k
-        den = mf[j - 1] - 2 * mf[j] + mf[j + 1]
-        return j + frac + (0.5 * (mf[j - 1] - mf[j + 1]) / den if den < 0 else 0.0)
+        return j + frac + _vertex(mf, j)
 
     def due(self):
         """For every run of shrinking intervals whose next bounce was not found: the sample range
@@ -575,7 +581,7 @@ class OnsetRefiner:
         tm, frac, peak, rails = self.template
         n, sr, run = tm.size, self.sr, list(run)
         r = (run[-1] - run[-2]) / (run[-2] - run[-3])
-        while r * (run[-1] - run[-2]) >= 1.2 * self.settings.hold_off_s:
+        while r * (run[-1] - run[-2]) >= RUN_HOLD_OFFS * self.settings.hold_off_s:  # (as a run's intervals)
             T = r * (run[-1] - run[-2])
             lo, hi = (int(round((run[-1] + T + s * (PREDICT_WINDOW * T + 0.002)) * sr)) - a for s in (-1, 1))
             s0 = lo - (hi - lo) - n
@@ -587,8 +593,7 @@ class OnsetRefiner:
             sg = 1.4826 * float(np.median(np.abs(mf))) + 1e-30
             if not lo - s0 <= j <= hi - s0:
                 return
-            den = mf[j - 1] - 2 * mf[j] + mf[j + 1]
-            onset = (a + s0 + j + frac + (0.5 * (mf[j - 1] - mf[j + 1]) / den if den < 0 else 0.0)) / sr
+            onset = (a + s0 + j + frac + _vertex(mf, j)) / sr
             snr = 20 * math.log10(max(mf[j], 1e-30) / sg)
             half = (hi - lo) / 2 / sr
             due, w = _next_due(run, half) if len(run) >= 5 else (onset, half)
